@@ -1,0 +1,217 @@
+//! Compositing: premultiplied source-over in f32, in sRGB-encoded values (as resvg and
+//! browsers blend) or in linear light, quantised only when the image is written.
+//!
+//! A draw item with colour `C` (premultiplied) and coverage `α` in a pixel composites as
+//! `dst ← α·C + (1 − α·C_a)·dst`. Group opacity renders the group's children into a layer of
+//! their own, which is then composited with the group's opacity as a whole (SVG semantics:
+//! overlaps inside the group do not show through each other).
+
+use crate::engine::Coverage;
+use crate::scene::Color;
+
+/// Where blending happens.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColorSpace {
+    /// Blend the sRGB-encoded values, as resvg, tiny-skia and browsers do.
+    #[default]
+    Srgb,
+    /// Blend in linear light; colours are decoded before and encoded after.
+    Linear,
+}
+
+/// A rendered image: premultiplied RGBA in sRGB encoding, unquantised, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub data: Vec<[f32; 4]>,
+}
+
+impl Image {
+    /// A transparent image.
+    pub fn new(width: u32, height: u32) -> Self {
+        Image {
+            width,
+            height,
+            data: vec![[0.0; 4]; width as usize * height as usize],
+        }
+    }
+
+    /// The pixel at `(x, y)`.
+    pub fn pixel(&self, x: u32, y: u32) -> [f32; 4] {
+        self.data[y as usize * self.width as usize + x as usize]
+    }
+
+    /// Premultiplied RGBA8, rounding each channel once.
+    pub fn to_rgba8_premultiplied(&self) -> Vec<u8> {
+        self.data
+            .iter()
+            .flat_map(|p| p.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
+            .collect()
+    }
+}
+
+/// An axis-aligned rectangle of pixels `x0..x1 × y0..y1` written to in a layer.
+#[derive(Clone, Copy, Debug)]
+struct Dirty {
+    x0: u32,
+    y0: u32,
+    x1: u32,
+    y1: u32,
+}
+
+impl Dirty {
+    const EMPTY: Dirty = Dirty {
+        x0: u32::MAX,
+        y0: u32::MAX,
+        x1: 0,
+        y1: 0,
+    };
+
+    fn add(&mut self, x0: u32, x1: u32, y: u32) {
+        self.x0 = self.x0.min(x0);
+        self.x1 = self.x1.max(x1);
+        self.y0 = self.y0.min(y);
+        self.y1 = self.y1.max(y + 1);
+    }
+}
+
+/// A stack of layers over one canvas; layer 0 is the output.
+///
+/// Layer buffers are allocated once per nesting depth and reused; only the rectangle a
+/// layer's content touched is composited and cleared, so a group costs its own extent.
+#[derive(Debug)]
+pub struct Compositor {
+    width: u32,
+    height: u32,
+    space: ColorSpace,
+    layers: Vec<(Vec<[f32; 4]>, Dirty)>,
+    depth: usize,
+}
+
+impl Compositor {
+    /// A transparent canvas. The caller checks the size limit before this allocates.
+    pub fn new(width: u32, height: u32, space: ColorSpace) -> Self {
+        let n = width as usize * height as usize;
+        Compositor {
+            width,
+            height,
+            space,
+            layers: vec![(vec![[0.0; 4]; n], Dirty::EMPTY)],
+            depth: 0,
+        }
+    }
+
+    /// Start a group layer.
+    pub fn push_layer(&mut self) {
+        self.depth += 1;
+        if self.layers.len() <= self.depth {
+            let n = self.width as usize * self.height as usize;
+            self.layers.push((vec![[0.0; 4]; n], Dirty::EMPTY));
+        }
+    }
+
+    /// Composite the top layer onto the one below with `opacity`, and clear it.
+    pub fn pop_layer(&mut self, opacity: f32) {
+        assert!(self.depth > 0, "pop_layer without push_layer");
+        let (top, below) = self.layers.split_at_mut(self.depth);
+        let (src, dirty) = &mut top[0];
+        let (dst, dst_dirty) = &mut below[self.depth - 1];
+        let w = self.width as usize;
+        for y in dirty.y0..dirty.y1 {
+            let row = y as usize * w;
+            let (a, b) = (row + dirty.x0 as usize, row + dirty.x1 as usize);
+            for (d, s) in dst[a..b].iter_mut().zip(&mut src[a..b]) {
+                over(d, s.map(|v| v * opacity));
+                *s = [0.0; 4];
+            }
+            dst_dirty.add(dirty.x0, dirty.x1, y);
+        }
+        *dirty = Dirty::EMPTY;
+        self.depth -= 1;
+    }
+
+    /// Composite a solid colour through `coverage` onto the top layer.
+    pub fn fill(&mut self, coverage: &Coverage, color: Color) {
+        let paint = self.premultiplied(color);
+        let w = self.width as usize;
+        let (layer, dirty) = &mut self.layers[self.depth];
+        for c in &coverage.cells {
+            over(&mut layer[c.y as usize * w + c.x as usize], paint.map(|v| v * c.value));
+            dirty.add(c.x, c.x + 1, c.y);
+        }
+        for s in &coverage.spans {
+            let src = paint.map(|v| v * s.value);
+            let row = s.y as usize * w;
+            for d in &mut layer[row + s.x0 as usize..row + s.x1 as usize] {
+                over(d, src);
+            }
+            dirty.add(s.x0, s.x1, s.y);
+        }
+    }
+
+    /// The finished image, encoded as sRGB.
+    pub fn finish(mut self) -> Image {
+        while self.depth > 0 {
+            self.pop_layer(1.0);
+        }
+        let (mut data, _) = self.layers.swap_remove(0);
+        if self.space == ColorSpace::Linear {
+            for p in &mut data {
+                *p = linear_to_srgb_premultiplied(*p);
+            }
+        }
+        Image {
+            width: self.width,
+            height: self.height,
+            data,
+        }
+    }
+
+    /// The paint colour, premultiplied, in the blending space.
+    fn premultiplied(&self, c: Color) -> [f32; 4] {
+        let a = c.a.clamp(0.0, 1.0);
+        let decode = |v: f32| match self.space {
+            ColorSpace::Srgb => v.clamp(0.0, 1.0),
+            ColorSpace::Linear => srgb_to_linear(v.clamp(0.0, 1.0)),
+        };
+        [decode(c.r) * a, decode(c.g) * a, decode(c.b) * a, a]
+    }
+}
+
+/// Source-over of premultiplied `src` onto `dst`.
+#[inline(always)]
+fn over(dst: &mut [f32; 4], src: [f32; 4]) {
+    let k = 1.0 - src[3];
+    for i in 0..4 {
+        dst[i] = src[i] + k * dst[i];
+    }
+}
+
+/// The sRGB transfer function's inverse (IEC 61966-2-1).
+pub fn srgb_to_linear(v: f32) -> f32 {
+    if v <= 0.04045 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The sRGB transfer function (IEC 61966-2-1).
+pub fn linear_to_srgb(v: f32) -> f32 {
+    if v <= 0.003_130_8 {
+        v * 12.92
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Re-encode a premultiplied linear-light pixel as premultiplied sRGB.
+fn linear_to_srgb_premultiplied(p: [f32; 4]) -> [f32; 4] {
+    let a = p[3];
+    if a <= 0.0 {
+        return [0.0; 4];
+    }
+    let enc = |v: f32| linear_to_srgb((v / a).clamp(0.0, 1.0)) * a;
+    [enc(p[0]), enc(p[1]), enc(p[2]), a]
+}

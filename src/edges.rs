@@ -1,0 +1,165 @@
+//! Edges stage: the line segments of one fill region in device pixels, clipped to the canvas.
+//!
+//! Clipping keeps the winding of everything inside the canvas unchanged:
+//! - parts above `y = 0` or below `y = height` are dropped (they cover no pixel row);
+//! - parts right of `x = width` are dropped (winding is carried left to right, so they touch
+//!   no pixel of the canvas);
+//! - parts left of `x = 0` are projected onto the line `x = 0`: a vertical edge there carries
+//!   the same winding into every pixel to its right as the original did.
+//!
+//! Split points are computed from the segment's own end points (never by stepping), and a
+//! split on a boundary lands exactly on it, so the pieces of one segment join without gaps.
+
+use glam::DVec2;
+
+/// A directed line segment in device pixels (y down). Its direction carries the winding:
+/// a segment going down (`p1.y > p0.y`) adds +1 to the winding of points to its right.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Line {
+    pub p0: DVec2,
+    pub p1: DVec2,
+}
+
+impl Line {
+    /// The segment from `p0` to `p1`.
+    pub fn new(p0: DVec2, p1: DVec2) -> Self {
+        Line { p0, p1 }
+    }
+
+    /// The point with the given `y` on the segment's supporting line (segment not
+    /// horizontal), clamped to the segment's x range against rounding.
+    fn x_at(&self, y: f64) -> f64 {
+        let t = (y - self.p0.y) / (self.p1.y - self.p0.y);
+        let x = self.p0.x + t * (self.p1.x - self.p0.x);
+        x.clamp(self.p0.x.min(self.p1.x), self.p0.x.max(self.p1.x))
+    }
+
+    /// The `y` where the segment (not vertical) crosses `x`, clamped likewise.
+    fn y_at(&self, x: f64) -> f64 {
+        let t = (x - self.p0.x) / (self.p1.x - self.p0.x);
+        let y = self.p0.y + t * (self.p1.y - self.p0.y);
+        y.clamp(self.p0.y.min(self.p1.y), self.p0.y.max(self.p1.y))
+    }
+}
+
+/// The clipped edges of one fill region on a `width × height` canvas.
+#[derive(Clone, Debug, Default)]
+pub struct Edges {
+    width: u32,
+    height: u32,
+    lines: Vec<Line>,
+}
+
+impl Edges {
+    /// No edges, for a canvas of the given size.
+    pub fn new(width: u32, height: u32) -> Self {
+        Edges {
+            width,
+            height,
+            lines: Vec::new(),
+        }
+    }
+
+    /// Remove every edge and set the canvas size, keeping the allocation.
+    pub fn reset(&mut self, width: u32, height: u32) {
+        self.width = width;
+        self.height = height;
+        self.lines.clear();
+    }
+
+    /// Canvas width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Canvas height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The clipped segments, in path order. Every point lies in `[0, width] × [0, height]`.
+    pub fn lines(&self) -> &[Line] {
+        &self.lines
+    }
+
+    /// Whether there is nothing to draw.
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+
+    /// Clip `line` to the canvas and append what is left. Non-finite segments are dropped.
+    pub fn push(&mut self, line: Line) {
+        let Line { p0, p1 } = line;
+        if p0 == p1 || !p0.is_finite() || !p1.is_finite() {
+            return;
+        }
+        let (w, h) = (self.width as f64, self.height as f64);
+        // Clip in y: keep [0, h].
+        let (lo, hi) = (p0.y.min(p1.y), p0.y.max(p1.y));
+        if hi < 0.0 || lo > h || (lo == hi && (lo == h)) {
+            return;
+        }
+        let mut a = p0;
+        let mut b = p1;
+        if p0.y != p1.y {
+            if a.y < 0.0 {
+                a = DVec2::new(line.x_at(0.0), 0.0);
+            } else if a.y > h {
+                a = DVec2::new(line.x_at(h), h);
+            }
+            if b.y < 0.0 {
+                b = DVec2::new(line.x_at(0.0), 0.0);
+            } else if b.y > h {
+                b = DVec2::new(line.x_at(h), h);
+            }
+        }
+        self.push_x_clipped(Line::new(a, b), w);
+    }
+
+    /// Second half of clipping: split at `x = 0` and `x = w`, project the left part, drop the
+    /// right part.
+    fn push_x_clipped(&mut self, line: Line, w: f64) {
+        let Line { p0, p1 } = line;
+        if p0 == p1 {
+            return;
+        }
+        // Cut points along the direction of travel, each with its x exact.
+        let mut cuts: [Option<DVec2>; 2] = [None, None];
+        let mut n = 0;
+        let mut crossings = [0.0, w];
+        if p1.x < p0.x {
+            crossings.swap(0, 1);
+        }
+        for x in crossings {
+            if (p0.x - x) * (p1.x - x) < 0.0 {
+                cuts[n] = Some(DVec2::new(x, line.y_at(x)));
+                n += 1;
+            }
+        }
+        let mut start = p0;
+        for end in cuts.into_iter().flatten().chain(std::iter::once(p1)) {
+            self.push_piece(start, end, w);
+            start = end;
+        }
+    }
+
+    /// A piece that lies entirely on one side of `x = 0` and of `x = w`.
+    fn push_piece(&mut self, a: DVec2, b: DVec2, w: f64) {
+        if a == b {
+            return;
+        }
+        let mid = 0.5 * (a.x + b.x);
+        if mid > w {
+            return;
+        }
+        if mid < 0.0 {
+            // Left of the canvas: only its vertical extent matters.
+            if a.y != b.y {
+                self.lines
+                    .push(Line::new(DVec2::new(0.0, a.y), DVec2::new(0.0, b.y)));
+            }
+            return;
+        }
+        self.lines.push(Line::new(a, b));
+    }
+}

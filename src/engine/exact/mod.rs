@@ -1,0 +1,355 @@
+//! The exact engine: the box-filtered coverage of each pixel, which is the area of the part of
+//! the pixel square where the fill rule holds, exact up to f64 rounding for nonzero and
+//! even-odd, also where the path overlaps itself inside one pixel.
+//!
+//! # Method
+//!
+//! **Walk** (strip): each segment is cut at every pixel boundary it crosses, in its direction
+//! of travel. Each piece, in the pixel's local coordinates `[0, 1]²`, adds to its pixel
+//! (font-rs and FreeType style):
+//!
+//! - `cover = y₁ − y₀`, the signed height it spans;
+//! - `area = cover · (1 − (x₀ + x₁)/2)`, the signed area between the piece and the pixel's
+//!   right side.
+//!
+//! Consecutive pieces in the same pixel that join end to start form one *visit*.
+//!
+//! **Fine** (per row, left to right): the prefix sum `c` of `cover` over the pixels to the left
+//! is the mean winding along the pixel's left side, and `m = c + Σ area` is the mean winding
+//! over the pixel. When the winding takes only two neighbouring values in the pixel, the fill
+//! rule is linear between them and coverage is exactly `min(|m|, 1)` (nonzero) or `m` folded
+//! into [0, 1] (even-odd). That holds when the pixel's pieces form one visit that is monotone
+//! in x or in y: such a chain cannot cross itself, so it cuts the pixel in two. Every other
+//! pixel, where several chains meet or one turns back on itself, goes to the exact resolve in
+//! [`resolve`] (Catmull 1978: clip to the pixel, then measure what the fill rule keeps).
+//! Between visited pixels the winding is a constant integer, written as one span.
+//!
+//! Cost: proportional to the pieces (pixels the edges touch) plus the spans; rows the region
+//! does not reach are never visited.
+
+mod resolve;
+
+use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
+use crate::edges::Line;
+use crate::scene::FillRule;
+use glam::DVec2;
+use resolve::Resolver;
+
+/// Exact box-filter coverage (see the module documentation).
+#[derive(Debug, Default)]
+pub struct ExactEngine {
+    /// Visits bucketed by row (index = row − first row of the region).
+    rows: Vec<Vec<Visit>>,
+    /// Pieces of every visit, in local pixel coordinates `[x0, y0, x1, y1]`.
+    pieces: Vec<[f64; 4]>,
+    resolver: Resolver,
+}
+
+/// A maximal run of joined pieces inside one pixel.
+#[derive(Clone, Copy, Debug)]
+struct Visit {
+    x: u32,
+    cover: f64,
+    area: f64,
+    /// Range of `ExactEngine::pieces`.
+    first: u32,
+    end: u32,
+    /// Directions taken: bit 0 down, 1 up, 2 right, 3 left.
+    dirs: u8,
+}
+
+impl Visit {
+    /// One chain that is monotone in y or in x cannot cross itself.
+    fn is_simple_chain(&self) -> bool {
+        self.dirs & 0b0011 != 0b0011 || self.dirs & 0b1100 != 0b1100
+    }
+}
+
+impl ExactEngine {
+    /// A new engine with empty scratch buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl CoverageEngine for ExactEngine {
+    fn name(&self) -> String {
+        "exact".into()
+    }
+
+    fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
+        out.clear();
+        let edges = region.edges;
+        let Some((lo, hi)) = super::point::y_range(edges.lines()) else {
+            return;
+        };
+        let first_row = (lo.floor().max(0.0) as u32).min(edges.height());
+        let end_row = (hi.ceil() as u32).clamp(first_row + 1, edges.height().max(1));
+        let n_rows = (end_row - first_row) as usize;
+        if self.rows.len() < n_rows {
+            self.rows.resize_with(n_rows, Vec::new);
+        }
+        self.pieces.clear();
+
+        let mut walk = Walk {
+            rows: &mut self.rows[..n_rows],
+            pieces: &mut self.pieces,
+            first_row,
+            width: edges.width(),
+            current: None,
+            last_end: DVec2::NAN,
+        };
+        for line in edges.lines() {
+            walk.line(line);
+        }
+        walk.flush();
+
+        for (i, visits) in self.rows[..n_rows].iter_mut().enumerate() {
+            if visits.is_empty() {
+                continue;
+            }
+            visits.sort_unstable_by_key(|v| v.x);
+            let y = first_row + i as u32;
+            fine_row(
+                visits,
+                &self.pieces,
+                y,
+                edges.width(),
+                region.rule,
+                &mut self.resolver,
+                out,
+            );
+            visits.clear();
+        }
+    }
+}
+
+/// Turn one row's visits, sorted by x, into cells and spans.
+fn fine_row(
+    visits: &[Visit],
+    pieces: &[[f64; 4]],
+    y: u32,
+    width: u32,
+    rule: FillRule,
+    resolver: &mut Resolver,
+    out: &mut Coverage,
+) {
+    // Mean winding along the left side of the current pixel (Σ cover to its left).
+    let mut carry = 0.0;
+    let mut prev: &[Visit] = &[];
+    let mut i = 0;
+    while i < visits.len() {
+        let x = visits[i].x;
+        let mut j = i + 1;
+        while j < visits.len() && visits[j].x == x {
+            j += 1;
+        }
+        let here = &visits[i..j];
+        let (cover, area) = here
+            .iter()
+            .fold((0.0, 0.0), |(c, a), v| (c + v.cover, a + v.area));
+        let value = if here.len() == 1 && here[0].is_simple_chain() {
+            fold_winding(carry + area, rule)
+        } else {
+            let left = if prev.first().is_some_and(|v| v.x + 1 == x) {
+                prev
+            } else {
+                &[]
+            };
+            resolver.coverage(
+                here.iter().flat_map(|v| &pieces[v.first as usize..v.end as usize]),
+                left.iter().flat_map(|v| &pieces[v.first as usize..v.end as usize]),
+                carry,
+                rule,
+            )
+        };
+        if value > 0.0 {
+            out.cells.push(Cell {
+                x,
+                y,
+                value: value as f32,
+            });
+        }
+        carry += cover;
+        // Pixels up to the next visit have no edge: their winding is the integer carried in.
+        let next = visits.get(j).map_or(width, |v| v.x);
+        if next > x + 1 && rule.inside(carry.round() as i32) {
+            out.spans.push(Span {
+                x0: x + 1,
+                x1: next,
+                y,
+                value: 1.0,
+            });
+        }
+        prev = here;
+        i = j;
+    }
+}
+
+/// Coverage of a pixel whose winding takes two neighbouring values with mean `m`.
+#[inline]
+fn fold_winding(m: f64, rule: FillRule) -> f64 {
+    match rule {
+        FillRule::NonZero => m.abs().min(1.0),
+        FillRule::EvenOdd => {
+            let r = m.rem_euclid(2.0);
+            if r > 1.0 {
+                2.0 - r
+            } else {
+                r
+            }
+        }
+    }
+}
+
+/// The walk over pixels of one region's segments.
+struct Walk<'a> {
+    rows: &'a mut [Vec<Visit>],
+    pieces: &'a mut Vec<[f64; 4]>,
+    first_row: u32,
+    width: u32,
+    /// The visit being extended, with its row.
+    current: Option<(u32, Visit)>,
+    /// End of the last piece, in device coordinates, to tell whether the next one joins it.
+    last_end: DVec2,
+}
+
+impl Walk<'_> {
+    /// Cut `line` at row boundaries, in its direction of travel.
+    fn line(&mut self, line: &Line) {
+        let (p0, p1) = (line.p0, line.p1);
+        if p0.y == p1.y {
+            self.row(p0, p1, p0.y.floor() as i64);
+            return;
+        }
+        let down = p1.y > p0.y;
+        let mut row = if down {
+            p0.y.floor()
+        } else {
+            p0.y.ceil() - 1.0
+        } as i64;
+        let mut a = p0;
+        loop {
+            let boundary = if down { row + 1 } else { row } as f64;
+            let done = if down {
+                p1.y <= boundary
+            } else {
+                p1.y >= boundary
+            };
+            let b = if done {
+                p1
+            } else {
+                DVec2::new(line_x_at(p0, p1, boundary), boundary)
+            };
+            self.row(a, b, row);
+            if done {
+                break;
+            }
+            a = b;
+            row += if down { 1 } else { -1 };
+        }
+    }
+
+    /// Cut the part `a → b` of a segment, which lies in `row`, at column boundaries.
+    fn row(&mut self, a: DVec2, b: DVec2, row: i64) {
+        let rel = row - self.first_row as i64;
+        if rel < 0 || rel >= self.rows.len() as i64 {
+            return;
+        }
+        let row = row as u32;
+        let dx = b.x - a.x;
+        let mut col = if dx < 0.0 {
+            a.x.ceil() - 1.0
+        } else {
+            a.x.floor()
+        } as i64;
+        let mut start = a;
+        loop {
+            let boundary = if dx > 0.0 { col + 1 } else { col } as f64;
+            let done = if dx > 0.0 {
+                b.x <= boundary
+            } else if dx < 0.0 {
+                b.x >= boundary
+            } else {
+                true
+            };
+            let end = if done {
+                b
+            } else {
+                DVec2::new(boundary, line_y_at(a, b, boundary))
+            };
+            self.piece(col, row, start, end);
+            if done {
+                break;
+            }
+            start = end;
+            col += if dx > 0.0 { 1 } else { -1 };
+        }
+    }
+
+    /// Add the piece `a → b` (device coordinates) inside pixel `(col, row)`.
+    fn piece(&mut self, col: i64, row: u32, a: DVec2, b: DVec2) {
+        if a == b {
+            return;
+        }
+        if col < 0 || col >= self.width as i64 {
+            // Only a vertical piece on x = width lands here: it touches no pixel.
+            self.last_end = DVec2::NAN;
+            return;
+        }
+        let x = col as u32;
+        let joins = a == self.last_end && matches!(self.current, Some((r, v)) if r == row && v.x == x);
+        self.last_end = b;
+        if !joins {
+            self.flush();
+            let at = self.pieces.len() as u32;
+            self.current = Some((
+                row,
+                Visit {
+                    x,
+                    cover: 0.0,
+                    area: 0.0,
+                    first: at,
+                    end: at,
+                    dirs: 0,
+                },
+            ));
+        }
+        let origin = DVec2::new(col as f64, row as f64);
+        let (p, q) = (a - origin, b - origin);
+        let Some((_, visit)) = self.current.as_mut() else {
+            return;
+        };
+        // The accumulation of the module docs: signed height, and signed area to the right.
+        let cover = q.y - p.y;
+        visit.cover += cover;
+        visit.area += cover * (1.0 - 0.5 * (p.x + q.x));
+        visit.dirs |= (q.y > p.y) as u8
+            | ((q.y < p.y) as u8) << 1
+            | ((q.x > p.x) as u8) << 2
+            | ((q.x < p.x) as u8) << 3;
+        self.pieces.push([p.x, p.y, q.x, q.y]);
+        visit.end += 1;
+    }
+
+    /// File the current visit under its row.
+    fn flush(&mut self) {
+        if let Some((row, visit)) = self.current.take() {
+            self.rows[(row - self.first_row) as usize].push(visit);
+        }
+    }
+}
+
+/// `x` where the segment `p0 → p1` (not horizontal) crosses height `y`, clamped to its span.
+#[inline]
+fn line_x_at(p0: DVec2, p1: DVec2, y: f64) -> f64 {
+    let t = (y - p0.y) / (p1.y - p0.y);
+    (p0.x + t * (p1.x - p0.x)).clamp(p0.x.min(p1.x), p0.x.max(p1.x))
+}
+
+/// `y` where the segment `p0 → p1` (not vertical) crosses `x`, clamped to its span.
+#[inline]
+fn line_y_at(p0: DVec2, p1: DVec2, x: f64) -> f64 {
+    let t = (x - p0.x) / (p1.x - p0.x);
+    (p0.y + t * (p1.y - p0.y)).clamp(p0.y.min(p1.y), p0.y.max(p1.y))
+}

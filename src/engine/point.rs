@@ -1,0 +1,75 @@
+//! The aliased baseline: one sample at each pixel centre, inside by its winding number.
+
+use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
+use crate::edges::Line;
+
+/// One sample per pixel, at `(x + ½, y + ½)`.
+///
+/// For each row, the segments crossing the horizontal line through the pixel centres are
+/// sorted by their crossing `x`; the winding number changes by ±1 at each, and pixels whose
+/// centre lies where the fill rule holds get coverage 1 (as spans). Cost follows the rows the
+/// region spans and its crossings.
+#[derive(Debug, Default)]
+pub struct PointEngine {
+    crossings: Vec<(f64, i32)>,
+}
+
+impl CoverageEngine for PointEngine {
+    fn name(&self) -> String {
+        "point".into()
+    }
+
+    fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
+        out.clear();
+        let edges = region.edges;
+        let width = edges.width() as f64;
+        let Some((lo, hi)) = y_range(edges.lines()) else {
+            return;
+        };
+        // Rows whose centre y + ½ lies in [lo, hi).
+        let first = (lo - 0.5).ceil().max(0.0) as u32;
+        let last = ((hi - 0.5).ceil().max(0.0) as u32).min(edges.height());
+        for y in first..last {
+            let yc = y as f64 + 0.5;
+            self.crossings.clear();
+            for l in edges.lines() {
+                // Half-open in y so a vertex on the sample line counts once.
+                let (a, b, dir) = if l.p0.y < l.p1.y {
+                    (l.p0, l.p1, 1)
+                } else {
+                    (l.p1, l.p0, -1)
+                };
+                if a.y <= yc && yc < b.y {
+                    let x = a.x + (yc - a.y) / (b.y - a.y) * (b.x - a.x);
+                    self.crossings.push((x, dir));
+                }
+            }
+            self.crossings.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+            let mut winding = 0;
+            for i in 0..self.crossings.len() {
+                winding += self.crossings[i].1;
+                if !region.rule.inside(winding) || i + 1 == self.crossings.len() {
+                    continue;
+                }
+                // Pixel centres x + ½ in [x_i, x_{i+1}).
+                let x0 = (self.crossings[i].0 - 0.5).ceil().clamp(0.0, width) as u32;
+                let x1 = (self.crossings[i + 1].0 - 0.5).ceil().clamp(0.0, width) as u32;
+                match x1.saturating_sub(x0) {
+                    0 => {}
+                    1 => out.cells.push(Cell { x: x0, y, value: 1.0 }),
+                    _ => out.spans.push(Span { x0, x1, y, value: 1.0 }),
+                }
+            }
+        }
+    }
+}
+
+/// The y extent of a set of segments.
+pub(crate) fn y_range(lines: &[Line]) -> Option<(f64, f64)> {
+    let mut it = lines.iter();
+    let first = it.next()?;
+    let init = (first.p0.y.min(first.p1.y), first.p0.y.max(first.p1.y));
+    Some(it.fold(init, |(lo, hi), l| {
+        (lo.min(l.p0.y).min(l.p1.y), hi.max(l.p0.y).max(l.p1.y))
+    }))
+}

@@ -1,0 +1,94 @@
+//! Flattening: Bézier curves to line segments with lyon_geom, in f64.
+//!
+//! lyon_geom subdivides each curve so that the polyline stays within `tolerance` of the curve
+//! (its parabola-approximation scheme after Raph Levien's "flattening quadratic Béziers").
+//! Between a chord and its arc lies a sliver of area about ⅔·d·ℓ for deviation d over
+//! length ℓ, so within one pixel (ℓ ≤ √2 px) a deviation d changes coverage by at most
+//! about 0.94·d.
+
+use super::{Path, PathEl};
+use crate::edges::Line;
+use glam::DVec2;
+use lyon_geom::{point, CubicBezierSegment, QuadraticBezierSegment};
+
+/// Default flattening tolerance in device pixels: 1/1024 px, which keeps the curve error of a
+/// pixel's coverage near 1e-3 at worst, a quarter of one 8-bit step (1/255). The test
+/// `flatten_tolerance_keeps_disc_error_below_quarter_step` measures it on discs against
+/// their closed-form pixel areas.
+pub const DEFAULT_TOLERANCE: f64 = 1.0 / 1024.0;
+
+/// Append the line segments of `path` to `out`, closing every contour (fill semantics).
+/// Segments of zero length are kept out.
+pub fn flatten(path: &Path, tolerance: f64, out: &mut Vec<Line>) {
+    let tolerance = tolerance.max(1e-9);
+    let mut start = DVec2::ZERO;
+    let mut current = DVec2::ZERO;
+    let mut open = false;
+    let push = |out: &mut Vec<Line>, a: DVec2, b: DVec2| {
+        if a != b {
+            out.push(Line { p0: a, p1: b });
+        }
+    };
+    let pt = |p: DVec2| point(p.x, p.y);
+    for el in path.elements() {
+        match *el {
+            PathEl::MoveTo(p) => {
+                if open {
+                    push(out, current, start);
+                }
+                start = p;
+                current = p;
+                open = true;
+            }
+            PathEl::LineTo(p) => {
+                push(out, current, p);
+                current = p;
+                open = true;
+            }
+            PathEl::QuadTo(c, p) => {
+                let seg = QuadraticBezierSegment {
+                    from: pt(current),
+                    ctrl: pt(c),
+                    to: pt(p),
+                };
+                let mut last = current;
+                seg.for_each_flattened(tolerance, &mut |l| {
+                    let b = DVec2::new(l.to.x, l.to.y);
+                    push(out, last, b);
+                    last = b;
+                });
+                // Land exactly on the end point so the next piece joins without a gap.
+                push(out, last, p);
+                current = p;
+                open = true;
+            }
+            PathEl::CubicTo(c1, c2, p) => {
+                let seg = CubicBezierSegment {
+                    from: pt(current),
+                    ctrl1: pt(c1),
+                    ctrl2: pt(c2),
+                    to: pt(p),
+                };
+                let mut last = current;
+                seg.for_each_flattened(tolerance, &mut |l| {
+                    let b = DVec2::new(l.to.x, l.to.y);
+                    push(out, last, b);
+                    last = b;
+                });
+                push(out, last, p);
+                current = p;
+                open = true;
+            }
+            PathEl::Close => {
+                if open {
+                    push(out, current, start);
+                }
+                current = start;
+                open = false;
+            }
+        }
+    }
+    if open {
+        push(out, current, start);
+    }
+}

@@ -1,0 +1,10 @@
+//! Geometry stage: paths in f64, their transform to device space, stroking into fill
+//! outlines, and flattening into line segments.
+
+mod flatten;
+mod path;
+mod stroke;
+
+pub use flatten::{flatten, DEFAULT_TOLERANCE};
+pub use path::{Path, PathEl};
+pub use stroke::stroke_outline;

@@ -1,0 +1,66 @@
+//! Strokes to fill outlines in f64 with kurbo's stroker.
+//!
+//! The outline is computed in the item's user space (so a non-uniform transform deforms the
+//! pen as SVG requires) and filled with the nonzero rule. kurbo approximates offset curves
+//! with cubics within the tolerance it is given; the caller passes the device tolerance
+//! divided by the transform's largest scale, so the error in device pixels stays within it.
+
+use super::{Path, PathEl};
+use crate::scene::{LineCap, LineJoin, StrokeStyle};
+use glam::DVec2;
+use kurbo::{BezPath, Cap, Join, PathEl as K, Point, Stroke, StrokeOpts};
+
+/// The fill outline of `path` stroked with `style`, in the same space as `path`, accurate to
+/// `tolerance` in that space. A stroke of zero or negative width has an empty outline.
+pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path {
+    if !(style.width > 0.0) || !style.width.is_finite() {
+        return Path::new();
+    }
+    let kp = |p: DVec2| Point::new(p.x, p.y);
+    let mut bez = BezPath::new();
+    for el in path.elements() {
+        match *el {
+            PathEl::MoveTo(p) => bez.move_to(kp(p)),
+            PathEl::LineTo(p) => bez.line_to(kp(p)),
+            PathEl::QuadTo(c, p) => bez.quad_to(kp(c), kp(p)),
+            PathEl::CubicTo(c1, c2, p) => bez.curve_to(kp(c1), kp(c2), kp(p)),
+            PathEl::Close => bez.close_path(),
+        }
+    }
+    let mut stroke = Stroke::new(style.width)
+        .with_caps(match style.cap {
+            LineCap::Butt => Cap::Butt,
+            LineCap::Round => Cap::Round,
+            LineCap::Square => Cap::Square,
+        })
+        .with_join(match style.join {
+            LineJoin::Miter => Join::Miter,
+            LineJoin::Round => Join::Round,
+            LineJoin::Bevel => Join::Bevel,
+        })
+        .with_miter_limit(style.miter_limit.max(1.0));
+    let dashes_valid = !style.dashes.is_empty()
+        && style.dashes.iter().all(|d| d.is_finite() && *d >= 0.0)
+        && style.dashes.iter().sum::<f64>() > 0.0;
+    if dashes_valid {
+        let mut pattern = style.dashes.clone();
+        if pattern.len() % 2 == 1 {
+            // SVG repeats an odd dash list to make it even.
+            pattern.extend_from_within(..);
+        }
+        stroke = stroke.with_dashes(style.dash_offset, pattern);
+    }
+    let out = kurbo::stroke(bez, &stroke, &StrokeOpts::default(), tolerance.max(1e-9));
+    let dp = |p: Point| DVec2::new(p.x, p.y);
+    let mut result = Path::new();
+    for el in out.elements() {
+        result.push(match *el {
+            K::MoveTo(p) => PathEl::MoveTo(dp(p)),
+            K::LineTo(p) => PathEl::LineTo(dp(p)),
+            K::QuadTo(c, p) => PathEl::QuadTo(dp(c), dp(p)),
+            K::CurveTo(c1, c2, p) => PathEl::CubicTo(dp(c1), dp(c2), dp(p)),
+            K::ClosePath => PathEl::Close,
+        });
+    }
+    result
+}

@@ -1,0 +1,28 @@
+//! prefilter: analytic prefiltering 2D rasterization.
+//!
+//! Every pixel gets the integral of the shape against a reconstruction filter instead of a
+//! count of point samples. The pipeline runs in one direction, one module per stage:
+//!
+//! ```text
+//! Scene ─> geometry (f64 transform, stroke, flatten) ─> edges (clipped lines)
+//!       ─> engine (sparse coverage: cells and spans) ─> composite (premultiplied) ─> output
+//! ```
+pub mod composite;
+pub mod edges;
+pub mod engine;
+pub mod error;
+pub mod geometry;
+pub mod output;
+#[cfg(feature = "tiny-skia")]
+pub mod reference;
+pub mod render;
+pub mod scene;
+#[cfg(feature = "svg")]
+pub mod svg;
+
+pub use composite::{ColorSpace, Image};
+pub use engine::{CoverageEngine, ExactEngine};
+pub use error::{Error, Result};
+pub use render::{render, Method, RenderOptions, MAX_CANVAS_PIXELS};
+pub use geometry::{Path, PathEl};
+pub use scene::{Color, ElementKind, FillRule, Group, Node, Scene, Shape, Style, StrokeStyle};

@@ -1,0 +1,482 @@
+//! Presentation properties: where they are declared (attributes, the `style` attribute, style
+//! sheets), how they inherit, and their values (paints, CSS colours, opacities, stroke
+//! parameters).
+
+use super::css::Sheet;
+use super::units::{self, parse_fraction, parse_length, parse_length_list, Axis, Length, Unit, Units};
+use crate::scene::{Color, FillRule, LineCap, LineJoin};
+use crate::Result;
+use std::borrow::Cow;
+use svgtypes::{PaintFallback, PaintOrder, PaintOrderKind};
+
+/// What a paint becomes when its paint server is not supported.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Fallback {
+    None,
+    Color(Color),
+    CurrentColor,
+}
+
+/// A `fill` or `stroke` value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Paint {
+    None,
+    Color(Color),
+    /// Resolved against the `color` of the element that is drawn (CSS Color 4 inheritance).
+    CurrentColor,
+    /// A gradient or pattern (the feature name), drawn with its fallback.
+    Server(&'static str, Fallback),
+    /// `context-fill` / `context-stroke`: only meaningful for markers; drawn as none.
+    Context,
+}
+
+/// The computed values of the properties this reader uses.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Computed {
+    pub fill: Paint,
+    pub fill_opacity: f32,
+    pub fill_rule: FillRule,
+    pub stroke: Paint,
+    pub stroke_opacity: f32,
+    pub stroke_width: f64,
+    pub cap: LineCap,
+    pub join: LineJoin,
+    pub miter_limit: f64,
+    /// Resolved dash lengths (even count, positive sum), or empty for solid.
+    pub dashes: Vec<f64>,
+    pub dash_offset: f64,
+    pub color: Color,
+    pub visible: bool,
+    pub font_size: f64,
+    /// `paint-order` puts the stroke before the fill.
+    pub stroke_first: bool,
+    /// Whether `marker-start`, `marker-mid`, `marker-end` reference a marker element.
+    pub markers: [bool; 3],
+    // Not inherited:
+    pub opacity: f32,
+    pub display_none: bool,
+    /// Unsupported effects the element asks for (`clipPath`, `mask`, `filter`).
+    pub effects: Vec<&'static str>,
+}
+
+impl Default for Computed {
+    fn default() -> Self {
+        Computed {
+            fill: Paint::Color(Color::BLACK),
+            fill_opacity: 1.0,
+            fill_rule: FillRule::NonZero,
+            stroke: Paint::None,
+            stroke_opacity: 1.0,
+            stroke_width: 1.0,
+            cap: LineCap::Butt,
+            join: LineJoin::Miter,
+            miter_limit: 4.0,
+            dashes: Vec::new(),
+            dash_offset: 0.0,
+            color: Color::BLACK,
+            visible: true,
+            font_size: 16.0,
+            stroke_first: false,
+            markers: [false; 3],
+            opacity: 1.0,
+            display_none: false,
+            effects: Vec::new(),
+        }
+    }
+}
+
+/// One declaration: property name, value, `!important`.
+pub(crate) type Decl<'a> = (Cow<'a, str>, Cow<'a, str>, bool);
+
+/// Properties read from attributes (other attributes are not presentation attributes here).
+const PROPERTIES: &[&str] = &[
+    "fill",
+    "fill-opacity",
+    "fill-rule",
+    "stroke",
+    "stroke-width",
+    "stroke-linecap",
+    "stroke-linejoin",
+    "stroke-miterlimit",
+    "stroke-dasharray",
+    "stroke-dashoffset",
+    "stroke-opacity",
+    "opacity",
+    "color",
+    "visibility",
+    "display",
+    "font-size",
+    "paint-order",
+    "clip-path",
+    "mask",
+    "filter",
+    "marker-start",
+    "marker-mid",
+    "marker-end",
+];
+
+/// Remove `/* … */` comments.
+pub(crate) fn strip_comments(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find("/*") {
+        out.push_str(&rest[..i]);
+        rest = match rest[i + 2..].find("*/") {
+            Some(j) => &rest[i + 2 + j + 2..],
+            None => "",
+        };
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Parse a CSS declaration block (`a: b; c: d !important`) into `out`.
+pub(crate) fn parse_declarations<'a>(text: &'a str, out: &mut Vec<Decl<'a>>) {
+    if text.contains("/*") {
+        let clean = strip_comments(text);
+        let mut owned = Vec::new();
+        parse_declarations(&clean, &mut owned);
+        out.extend(
+            owned
+                .into_iter()
+                .map(|(n, v, i)| (Cow::Owned(n.into_owned()), Cow::Owned(v.into_owned()), i)),
+        );
+        return;
+    }
+    for item in text.split(';') {
+        let Some((name, value)) = item.split_once(':') else {
+            continue;
+        };
+        let name = name.trim();
+        let mut value = value.trim();
+        let mut important = false;
+        if let Some(i) = value.rfind('!') {
+            if value[i + 1..].trim().eq_ignore_ascii_case("important") {
+                important = true;
+                value = value[..i].trim_end();
+            }
+        }
+        if !name.is_empty() && !value.is_empty() {
+            out.push((Cow::Borrowed(name), Cow::Borrowed(value), important));
+        }
+    }
+}
+
+/// Every declaration that applies to `node`, lowest priority first: presentation attributes,
+/// style sheet rules by specificity, the `style` attribute, then `!important` ones.
+pub(crate) fn declarations<'a>(node: roxmltree::Node<'a, '_>, sheet: &'a Sheet) -> Vec<Decl<'a>> {
+    let mut decls: Vec<Decl<'a>> = Vec::new();
+    for a in node.attributes() {
+        if a.namespace().is_none() && PROPERTIES.contains(&a.name()) {
+            decls.push((Cow::Borrowed(a.name()), Cow::Borrowed(a.value()), false));
+        }
+    }
+    sheet.declarations(node, &mut decls);
+    if let Some(style) = node.attribute("style") {
+        parse_declarations(style, &mut decls);
+    }
+    if decls.iter().any(|d| d.2) {
+        let (important, mut normal): (Vec<_>, Vec<_>) = decls.into_iter().partition(|d| d.2);
+        normal.extend(important);
+        decls = normal;
+    }
+    decls
+}
+
+/// Convert an svgtypes colour.
+pub(crate) fn color(c: svgtypes::Color) -> Color {
+    Color::rgba8(c.red, c.green, c.blue, c.alpha)
+}
+
+fn fallback(f: Option<PaintFallback>) -> Fallback {
+    match f {
+        None | Some(PaintFallback::None) => Fallback::None,
+        Some(PaintFallback::CurrentColor) => Fallback::CurrentColor,
+        Some(PaintFallback::Color(c)) => Fallback::Color(color(c)),
+    }
+}
+
+fn fallback_paint(f: Fallback) -> Paint {
+    match f {
+        Fallback::None => Paint::None,
+        Fallback::Color(c) => Paint::Color(c),
+        Fallback::CurrentColor => Paint::CurrentColor,
+    }
+}
+
+/// The id in `url(#id)`, if the value is one.
+pub(crate) fn url_id(value: &str) -> Option<&str> {
+    let v = value.trim().strip_prefix("url(")?;
+    let v = v.split_once(')')?.0.trim();
+    let v = v.trim_matches(|c| c == '"' || c == '\'');
+    v.strip_prefix('#')
+}
+
+/// Parse a paint; `tag_of` gives the element name behind an id. `None` when invalid.
+fn parse_paint<'t>(value: &str, parent: Paint, tag_of: &dyn Fn(&str) -> Option<&'t str>) -> Option<Paint> {
+    use svgtypes::Paint as P;
+    Some(match P::from_str(value).ok()? {
+        P::None => Paint::None,
+        P::Inherit => parent,
+        P::CurrentColor => Paint::CurrentColor,
+        P::Color(c) => Paint::Color(color(c)),
+        P::ContextFill | P::ContextStroke => Paint::Context,
+        P::FuncIRI(id, fb) => {
+            let fb = fallback(fb);
+            match tag_of(id) {
+                Some("linearGradient" | "radialGradient") => Paint::Server("gradient", fb),
+                Some("pattern") => Paint::Server("pattern", fb),
+                _ => fallback_paint(fb),
+            }
+        }
+    })
+}
+
+/// The colour a paint draws with, if any; reports an unsupported paint server.
+pub(crate) fn resolve_paint(p: Paint, current: Color, report: &mut dyn FnMut(&str)) -> Option<Color> {
+    match p {
+        Paint::None => None,
+        Paint::Color(c) => Some(c),
+        Paint::CurrentColor => Some(current),
+        Paint::Server(kind, fb) => {
+            report(kind);
+            match fb {
+                Fallback::None => None,
+                Fallback::Color(c) => Some(c),
+                Fallback::CurrentColor => Some(current),
+            }
+        }
+        Paint::Context => {
+            report("context paint");
+            None
+        }
+    }
+}
+
+fn font_size(value: &str, parent: f64, u: &Units) -> Result<Option<f64>> {
+    let kw = match value {
+        "inherit" => Some(parent),
+        "xx-small" => Some(9.0),
+        "x-small" => Some(10.0),
+        "small" => Some(13.0),
+        "medium" => Some(16.0),
+        "large" => Some(18.0),
+        "x-large" => Some(24.0),
+        "xx-large" => Some(32.0),
+        "xxx-large" => Some(48.0),
+        "larger" => Some(parent * 1.2),
+        "smaller" => Some(parent / 1.2),
+        _ => None,
+    };
+    if kw.is_some() {
+        return Ok(kw);
+    }
+    Ok(match parse_length("font-size", value)? {
+        Some(l) if l.n >= 0.0 => Some(match l.unit {
+            Unit::Percent => parent * l.n / 100.0,
+            _ => Units { font_size: parent, ..*u }.resolve(l, Axis::Other),
+        }),
+        _ => None,
+    })
+}
+
+fn opacity(name: &str, value: &str, parent: f32) -> Result<Option<f32>> {
+    if value == "inherit" {
+        return Ok(Some(parent));
+    }
+    Ok(parse_fraction(name, value)?.map(|v| v.clamp(0.0, 1.0) as f32))
+}
+
+fn dash_array(value: &str, u: &Units) -> Result<Option<Vec<f64>>> {
+    if value == "none" {
+        return Ok(Some(Vec::new()));
+    }
+    let (list, complete) = parse_length_list("stroke-dasharray", value)?;
+    if !complete || list.is_empty() {
+        return Ok(None);
+    }
+    if list.iter().any(|l| l.n < 0.0) {
+        return Ok(Some(Vec::new()));
+    }
+    let mut d: Vec<f64> = list.iter().map(|l| u.resolve(*l, Axis::Other)).collect();
+    if d.iter().sum::<f64>() <= 0.0 || !d.iter().all(|v| v.is_finite()) {
+        return Ok(Some(Vec::new()));
+    }
+    if d.len() % 2 == 1 {
+        d.extend_from_within(..);
+    }
+    Ok(Some(d))
+}
+
+/// The style of an element from its parent's and its own declarations. `units` carries the
+/// viewport; its font size is replaced by the element's.
+pub(crate) fn compute<'t>(
+    decls: &[Decl<'_>],
+    parent: &Computed,
+    units: &Units,
+    tag_of: &dyn Fn(&str) -> Option<&'t str>,
+) -> Result<Computed> {
+    let mut c = Computed {
+        opacity: 1.0,
+        display_none: false,
+        effects: Vec::new(),
+        ..parent.clone()
+    };
+    // font-size first (em units depend on it), then color (currentColor depends on it).
+    for (name, value, _) in decls {
+        if name == "font-size" {
+            if let Some(v) = font_size(value, parent.font_size, units)? {
+                c.font_size = v;
+            }
+        }
+    }
+    for (name, value, _) in decls {
+        if name == "color" {
+            let value = value.trim();
+            if value == "inherit" || value.eq_ignore_ascii_case("currentColor") {
+                c.color = parent.color;
+            } else if let Ok(col) = value.parse::<svgtypes::Color>() {
+                c.color = color(col);
+            }
+        }
+    }
+    let u = Units {
+        font_size: c.font_size,
+        ..*units
+    };
+    for (name, value, _) in decls {
+        let value = value.trim();
+        let inherit = value == "inherit";
+        match name.as_ref() {
+            "fill" => {
+                if let Some(p) = parse_paint(value, parent.fill, tag_of) {
+                    c.fill = p;
+                }
+            }
+            "stroke" => {
+                if let Some(p) = parse_paint(value, parent.stroke, tag_of) {
+                    c.stroke = p;
+                }
+            }
+            "fill-opacity" => {
+                if let Some(v) = opacity(name, value, parent.fill_opacity)? {
+                    c.fill_opacity = v;
+                }
+            }
+            "stroke-opacity" => {
+                if let Some(v) = opacity(name, value, parent.stroke_opacity)? {
+                    c.stroke_opacity = v;
+                }
+            }
+            "opacity" => {
+                if let Some(v) = opacity(name, value, parent.opacity)? {
+                    c.opacity = v;
+                }
+            }
+            "fill-rule" => match value {
+                "nonzero" => c.fill_rule = FillRule::NonZero,
+                "evenodd" => c.fill_rule = FillRule::EvenOdd,
+                _ => {}
+            },
+            "stroke-width" => {
+                if inherit {
+                    c.stroke_width = parent.stroke_width;
+                } else if let Some(l) = parse_length(name, value)? {
+                    if l.n >= 0.0 {
+                        c.stroke_width = u.resolve(l, Axis::Other);
+                    }
+                }
+            }
+            "stroke-linecap" => match value {
+                "butt" => c.cap = LineCap::Butt,
+                "round" => c.cap = LineCap::Round,
+                "square" => c.cap = LineCap::Square,
+                _ => {}
+            },
+            "stroke-linejoin" => match value {
+                "miter" | "miter-clip" | "arcs" => c.join = LineJoin::Miter,
+                "round" => c.join = LineJoin::Round,
+                "bevel" => c.join = LineJoin::Bevel,
+                _ => {}
+            },
+            "stroke-miterlimit" => {
+                if inherit {
+                    c.miter_limit = parent.miter_limit;
+                } else if let Some(v) = units::parse_number(name, value)? {
+                    if v >= 1.0 {
+                        c.miter_limit = v;
+                    }
+                }
+            }
+            "stroke-dasharray" => {
+                if inherit {
+                    c.dashes = parent.dashes.clone();
+                } else if let Some(d) = dash_array(value, &u)? {
+                    c.dashes = d;
+                }
+            }
+            "stroke-dashoffset" => {
+                if inherit {
+                    c.dash_offset = parent.dash_offset;
+                } else if let Some(l) = parse_length(name, value)? {
+                    c.dash_offset = u.resolve(l, Axis::Other);
+                }
+            }
+            "visibility" => match value {
+                "visible" => c.visible = true,
+                "hidden" | "collapse" => c.visible = false,
+                _ => {}
+            },
+            "display" => c.display_none = value == "none",
+            "paint-order" => {
+                if inherit {
+                    c.stroke_first = parent.stroke_first;
+                } else if let Ok(po) = value.parse::<PaintOrder>() {
+                    let at = |k| po.order.iter().position(|o| *o == k);
+                    c.stroke_first = at(PaintOrderKind::Stroke) < at(PaintOrderKind::Fill);
+                }
+            }
+            "clip-path" | "mask" | "filter" => {
+                let (kind, tag) = match name.as_ref() {
+                    "clip-path" => ("clipPath", "clipPath"),
+                    "mask" => ("mask", "mask"),
+                    _ => ("filter", "filter"),
+                };
+                let applies = match url_id(value) {
+                    Some(id) => tag_of(id) == Some(tag),
+                    // CSS filter functions such as blur(2px).
+                    None => kind == "filter" && value != "none" && !inherit,
+                };
+                if applies && !c.effects.contains(&kind) {
+                    c.effects.push(kind);
+                }
+            }
+            "marker-start" | "marker-mid" | "marker-end" | "marker" => {
+                let on = if inherit {
+                    None
+                } else {
+                    Some(url_id(value).is_some_and(|id| tag_of(id) == Some("marker")))
+                };
+                let slots = match name.as_ref() {
+                    "marker-start" => 0..1,
+                    "marker-mid" => 1..2,
+                    "marker-end" => 2..3,
+                    _ => 0..3,
+                };
+                for i in slots {
+                    c.markers[i] = on.unwrap_or(parent.markers[i]);
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(c)
+}
+
+/// A geometry attribute as a length; `None` when absent, `auto` or invalid.
+pub(crate) fn length_attr(node: roxmltree::Node, name: &str) -> Result<Option<Length>> {
+    match node.attribute(name) {
+        Some(v) => parse_length(name, v),
+        None => Ok(None),
+    }
+}

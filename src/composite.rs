@@ -114,7 +114,7 @@ impl Compositor {
     /// Composite the top layer onto the one below with `opacity`, and clear it.
     pub fn pop_layer(&mut self, opacity: f32) {
         assert!(self.depth > 0, "pop_layer without push_layer");
-        let (top, below) = self.layers.split_at_mut(self.depth);
+        let (below, top) = self.layers.split_at_mut(self.depth);
         let (src, dirty) = &mut top[0];
         let (dst, dst_dirty) = &mut below[self.depth - 1];
         let w = self.width as usize;

@@ -94,6 +94,11 @@ impl Edges {
             return;
         }
         let (w, h) = (self.width as f64, self.height as f64);
+        let inside = |p: DVec2| p.x >= 0.0 && p.x <= w && p.y >= 0.0 && p.y <= h;
+        if inside(p0) && inside(p1) && !(p0.y == h && p1.y == h) {
+            self.lines.push(line);
+            return;
+        }
         // Clip in y: keep [0, h].
         let (lo, hi) = (p0.y.min(p1.y), p0.y.max(p1.y));
         if hi < 0.0 || lo > h || (lo == hi && (lo == h)) {

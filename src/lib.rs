@@ -13,6 +13,7 @@ pub mod engine;
 pub mod error;
 pub mod geometry;
 pub mod output;
+pub mod pixmap;
 #[cfg(feature = "tiny-skia")]
 pub mod reference;
 pub mod render;

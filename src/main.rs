@@ -1,1 +1,109 @@
-fn main() {}
+//! The `prefilter` command line.
+//!
+//! ```text
+//! prefilter render INPUT.svg -o OUTPUT.png|OUTPUT.npy [--method METHOD] [--width W] [--zoom Z]
+//!                  [--linear] [--tolerance PX] [--png16]
+//! ```
+//! Exit status: 0 on success, 1 with one `error: …` line for bad input, 2 for usage errors.
+
+use clap::{Parser, Subcommand};
+use prefilter::composite::ColorSpace;
+use prefilter::geometry::DEFAULT_TOLERANCE;
+use prefilter::{Method, RenderOptions};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "prefilter", version, about = "Analytic prefiltering 2D rasterizer")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render an SVG file to PNG or .npy (float32 premultiplied RGBA, height × width × 4).
+    Render {
+        /// The SVG file to read.
+        input: PathBuf,
+        /// Output file: .png or .npy.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// exact (default), point, tiny-skia or resvg.
+        #[arg(short, long, default_value = "exact")]
+        method: String,
+        /// Output width in pixels; the height follows the aspect ratio.
+        #[arg(long)]
+        width: Option<u32>,
+        /// Scale factor on the SVG's own size.
+        #[arg(long, conflicts_with = "width")]
+        zoom: Option<f64>,
+        /// Composite in linear light instead of sRGB-encoded values.
+        #[arg(long)]
+        linear: bool,
+        /// Curve flattening tolerance in pixels.
+        #[arg(long, default_value_t = DEFAULT_TOLERANCE)]
+        tolerance: f64,
+        /// Write 16-bit PNG instead of 8-bit.
+        #[arg(long)]
+        png16: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    // A bug must still end as one error line and exit status 1, never a backtrace dump.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("error: internal error (please report): {info}");
+    }));
+    let cli = Cli::parse();
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+        Err(_) => ExitCode::from(1),
+    }
+}
+
+fn run(cli: Cli) -> prefilter::Result<()> {
+    match cli.command {
+        Command::Render {
+            input,
+            output,
+            method,
+            width,
+            zoom,
+            linear,
+            tolerance,
+            png16,
+        } => {
+            let method: Method = method.parse()?;
+            // Refuse a bad output name before doing any work.
+            prefilter::output::Format::from_path(&output, png16)?;
+            let options = RenderOptions {
+                width,
+                zoom,
+                tolerance,
+                color_space: if linear {
+                    ColorSpace::Linear
+                } else {
+                    ColorSpace::Srgb
+                },
+            };
+            let text = prefilter::svg::read_text(&input)?;
+            let doc = prefilter::svg::parse(&text)?;
+            if !doc.unsupported.is_empty() {
+                eprintln!(
+                    "warning: not supported yet, skipped: {}",
+                    doc.unsupported.join(", ")
+                );
+            }
+            let image = match method {
+                Method::Resvg => prefilter::reference::render_resvg(&text, &doc.scene, &options)?,
+                m => prefilter::render(&doc.scene, &m, &options)?,
+            };
+            prefilter::output::write(&image, &output, png16)
+        }
+    }
+}

@@ -199,6 +199,17 @@ fn paint_shape(shape: &Shape, device: DAffine2, tolerance: f64, painter: &mut dy
     painter.fill(&outline, rule, shape.color, &info);
 }
 
+/// Flatten a device-space `outline` and clip it into `edges` (whose canvas size is kept);
+/// `lines` is scratch space.
+pub(crate) fn outline_edges(outline: &Path, tolerance: f64, lines: &mut Vec<Line>, edges: &mut Edges) {
+    lines.clear();
+    flatten(outline, tolerance, lines);
+    edges.reset(edges.width(), edges.height());
+    for &line in lines.iter() {
+        edges.push(line);
+    }
+}
+
 /// The painter of the coverage engines: flatten, clip, coverage, composite.
 struct EnginePainter<'a> {
     engine: &'a mut dyn CoverageEngine,
@@ -219,13 +230,7 @@ impl Painter for EnginePainter<'_> {
     }
 
     fn fill(&mut self, outline: &Path, rule: FillRule, color: Color, item: &ItemInfo) {
-        self.lines.clear();
-        flatten(outline, self.tolerance, &mut self.lines);
-        let (w, h) = (self.edges.width(), self.edges.height());
-        self.edges.reset(w, h);
-        for &line in &self.lines {
-            self.edges.push(line);
-        }
+        outline_edges(outline, self.tolerance, &mut self.lines, &mut self.edges);
         if self.edges.is_empty() {
             return;
         }
@@ -285,12 +290,8 @@ pub fn coverage_map(
     height: u32,
     tolerance: f64,
 ) -> Vec<f64> {
-    let mut lines = Vec::new();
-    flatten(path, tolerance, &mut lines);
     let mut edges = Edges::new(width, height);
-    for l in lines {
-        edges.push(l);
-    }
+    outline_edges(path, tolerance, &mut Vec::new(), &mut edges);
     let region = FillRegion {
         edges: &edges,
         rule,

@@ -1,9 +1,108 @@
-//! `<style>` sheets, for simple selectors only: `*`, `tag`, `.class`, `#id` and compounds of
+//! The cascade: presentation attributes, `<style>` sheets and the `style` attribute.
+//!
+//! Style sheets support simple selectors only: `*`, `tag`, `.class`, `#id` and compounds of
 //! them (`rect.a.b#c`), in comma lists. Rules with other selectors (combinators,
 //! pseudo-classes, attribute selectors) and at-rules are skipped and reported.
 
-use super::style::{parse_declarations, strip_comments, Decl};
 use std::borrow::Cow;
+
+/// One declaration: property name, value, `!important`.
+pub(crate) type Decl<'a> = (Cow<'a, str>, Cow<'a, str>, bool);
+
+/// Properties read from attributes (other attributes are not presentation attributes here).
+const PROPERTIES: &[&str] = &[
+    "fill",
+    "fill-opacity",
+    "fill-rule",
+    "stroke",
+    "stroke-width",
+    "stroke-linecap",
+    "stroke-linejoin",
+    "stroke-miterlimit",
+    "stroke-dasharray",
+    "stroke-dashoffset",
+    "stroke-opacity",
+    "opacity",
+    "color",
+    "visibility",
+    "display",
+    "font-size",
+    "paint-order",
+    "clip-path",
+    "mask",
+    "filter",
+    "marker-start",
+    "marker-mid",
+    "marker-end",
+];
+
+/// Remove `/* … */` comments.
+pub(crate) fn strip_comments(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find("/*") {
+        out.push_str(&rest[..i]);
+        rest = match rest[i + 2..].find("*/") {
+            Some(j) => &rest[i + 2 + j + 2..],
+            None => "",
+        };
+    }
+    out.push_str(rest);
+    out
+}
+
+/// Parse a CSS declaration block (`a: b; c: d !important`) into `out`.
+pub(crate) fn parse_declarations<'a>(text: &'a str, out: &mut Vec<Decl<'a>>) {
+    if text.contains("/*") {
+        let clean = strip_comments(text);
+        let mut owned = Vec::new();
+        parse_declarations(&clean, &mut owned);
+        out.extend(
+            owned
+                .into_iter()
+                .map(|(n, v, i)| (Cow::Owned(n.into_owned()), Cow::Owned(v.into_owned()), i)),
+        );
+        return;
+    }
+    for item in text.split(';') {
+        let Some((name, value)) = item.split_once(':') else {
+            continue;
+        };
+        let name = name.trim();
+        let mut value = value.trim();
+        let mut important = false;
+        if let Some(i) = value.rfind('!') {
+            if value[i + 1..].trim().eq_ignore_ascii_case("important") {
+                important = true;
+                value = value[..i].trim_end();
+            }
+        }
+        if !name.is_empty() && !value.is_empty() {
+            out.push((Cow::Borrowed(name), Cow::Borrowed(value), important));
+        }
+    }
+}
+
+/// Every declaration that applies to `node`, lowest priority first: presentation attributes,
+/// style sheet rules by specificity, the `style` attribute, then `!important` ones.
+pub(crate) fn declarations<'a>(node: roxmltree::Node<'a, '_>, sheet: &'a Sheet) -> Vec<Decl<'a>> {
+    let mut decls: Vec<Decl<'a>> = Vec::new();
+    for a in node.attributes() {
+        if a.namespace().is_none() && PROPERTIES.contains(&a.name()) {
+            decls.push((Cow::Borrowed(a.name()), Cow::Borrowed(a.value()), false));
+        }
+    }
+    sheet.declarations(node, &mut decls);
+    if let Some(style) = node.attribute("style") {
+        parse_declarations(style, &mut decls);
+    }
+    if decls.iter().any(|d| d.2) {
+        let (important, mut normal): (Vec<_>, Vec<_>) = decls.into_iter().partition(|d| d.2);
+        normal.extend(important);
+        decls = normal;
+    }
+    decls
+}
 
 /// A compound selector of simple parts.
 #[derive(Debug, Default)]
@@ -50,7 +149,9 @@ impl Selector {
     }
 
     fn specificity(&self) -> u32 {
-        (self.id.is_some() as u32) << 16 | (self.classes.len() as u32) << 8 | self.tag.is_some() as u32
+        (self.id.is_some() as u32) << 16
+            | (self.classes.len() as u32) << 8
+            | self.tag.is_some() as u32
     }
 
     fn matches(&self, node: roxmltree::Node) -> bool {

@@ -1,1 +1,241 @@
-//! placeholder until the SVG reader lands
+//! SVG input in f64: roxmltree for the XML, svgtypes for the attribute grammars, and the
+//! numbers kept in f64 from the text to the [`Scene`].
+//!
+//! The tree is walked with an explicit stack, so nesting depth costs heap, not call stack.
+//! Groups become scene [`Group`]s only when they have an opacity below 1; otherwise their
+//! shapes go straight into the parent, each with its full user-space → canvas transform.
+//! Elements and features this reader does not draw are skipped and named once each in
+//! [`Document::unsupported`].
+
+mod css;
+mod paint;
+mod path_data;
+mod shapes;
+mod style;
+mod tree;
+mod units;
+
+use crate::scene::{Group, Node, Scene};
+use crate::{Error, Result};
+use glam::{DAffine2, DVec2};
+use roxmltree::Node as XNode;
+use style::Computed;
+use tree::{Ctx, Frame, Reader};
+use units::{parse_aspect, parse_transform, parse_view_box, view_box_transform, Axis, Units};
+
+pub(crate) const SVG_NS: &str = "http://www.w3.org/2000/svg";
+pub(crate) const XLINK_NS: &str = "http://www.w3.org/1999/xlink";
+/// Groups with opacity nested deeper than this are refused (each one is a compositing layer).
+pub(crate) const MAX_LAYER_DEPTH: usize = 256;
+/// Elements instantiated by `use` references, at most (a guard against reference bombs:
+/// ten levels of ten uses each would otherwise make 10¹⁰ elements).
+pub(crate) const MAX_USE_ELEMENTS: usize = 1_000_000;
+
+/// A parsed document: the scene, and the element/feature kinds that were skipped (each named once).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Document {
+    pub scene: Scene,
+    pub unsupported: Vec<String>,
+}
+
+/// Parse SVG text. Errors: [`Error::Svg`] for malformed XML, a root that is not `<svg>` or a
+/// broken structure; [`Error::InvalidNumber`] for numbers that overflow f64 or geometry that
+/// becomes non-finite.
+pub fn parse(text: &str) -> Result<Document> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if text.trim().is_empty() {
+        return Err(Error::Svg("empty document".into()));
+    }
+    let opts = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..Default::default()
+    };
+    let doc = roxmltree::Document::parse_with_options(text, opts)
+        .map_err(|e| Error::Svg(format!("malformed XML: {e}")))?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "svg" {
+        return Err(Error::Svg(format!(
+            "root element is <{}>, not <svg>",
+            root.tag_name().name()
+        )));
+    }
+    if !is_svg(root) {
+        return Err(Error::Svg(format!(
+            "root element <svg> is in namespace {}, not the SVG namespace",
+            root.tag_name().namespace().unwrap_or("")
+        )));
+    }
+    let reader = Reader::new(&doc);
+    read_root(reader, root)
+}
+
+/// Read a file: [`Error::Io`] (with the path) if unreadable; [`Error::Svg`] if empty, not
+/// UTF-8 (binary), or not SVG.
+pub fn load(path: &std::path::Path) -> Result<Document> {
+    parse(&read_text(path)?)
+}
+
+/// The text of an SVG file, with the checks of [`load`] before parsing: [`Error::Io`] (with
+/// the path) if unreadable, [`Error::Svg`] if empty or not UTF-8 (a binary file).
+pub fn read_text(path: &std::path::Path) -> Result<String> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
+    if bytes.is_empty() {
+        return Err(Error::Svg("empty file".into()));
+    }
+    String::from_utf8(bytes).map_err(|_| Error::Svg("not UTF-8 text (binary file?)".into()))
+}
+
+/// Children drawn with a group opacity. One shape alone takes the opacity into its alpha and
+/// one group alone into its own opacity (the same picture, one layer fewer).
+pub(crate) fn layer(opacity: f32, mut children: Vec<Node>) -> Vec<Node> {
+    if opacity >= 1.0 || children.is_empty() {
+        return children;
+    }
+    if children.len() == 1 {
+        match &mut children[0] {
+            Node::Shape(s) => s.color = s.color.with_opacity(opacity),
+            Node::Group(g) => g.opacity *= opacity,
+        }
+        return children;
+    }
+    vec![Node::Group(Group { opacity, children })]
+}
+
+pub(crate) fn is_svg(n: XNode) -> bool {
+    n.is_element() && matches!(n.tag_name().namespace(), None | Some(SVG_NS))
+}
+
+/// Element kinds that would draw but are not supported: skipped and reported.
+pub(crate) const UNSUPPORTED: &[&str] = &[
+    "text",
+    "image",
+    "foreignObject",
+    "video",
+    "audio",
+    "iframe",
+    "canvas",
+];
+pub(crate) const ANIMATION: &[&str] = &[
+    "animate",
+    "animateMotion",
+    "animateTransform",
+    "animateColor",
+    "set",
+];
+/// Elements a `switch` may pick.
+pub(crate) const RENDERABLE: &[&str] = &[
+    "g",
+    "a",
+    "switch",
+    "svg",
+    "use",
+    "text",
+    "image",
+    "foreignObject",
+    "rect",
+    "circle",
+    "ellipse",
+    "line",
+    "polyline",
+    "polygon",
+    "path",
+];
+
+/// The root `<svg>`: canvas size, viewBox mapping and root style, then its content.
+fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Document> {
+    // The root's own style, first with a provisional viewport for its font size.
+    let vb = match root.attribute("viewBox") {
+        Some(v) => parse_view_box(v)?,
+        None => None,
+    };
+    let vb_size = vb.map(|v| DVec2::new(v.w, v.h));
+    let provisional = Units {
+        viewport: vb_size.unwrap_or(DVec2::splat(100.0)),
+        root: vb_size.unwrap_or(DVec2::splat(100.0)),
+        font_size: 16.0,
+    };
+    let initial = Ctx {
+        transform: DAffine2::IDENTITY,
+        units: provisional,
+        style: Computed::default(),
+    };
+    let pre = r.style(root, &initial, &provisional)?;
+    let u = Units {
+        font_size: pre.font_size,
+        ..provisional
+    };
+    let size = |name: &str, axis: Axis, vb_dim: Option<f64>| -> Result<Option<f64>> {
+        Ok(match style::length_attr(root, name)? {
+            Some(l) if l.unit == units::Unit::Percent => {
+                Some(vb_dim.unwrap_or(100.0) * l.n / 100.0)
+            }
+            Some(l) => Some(u.resolve(l, axis)),
+            None => None,
+        })
+    };
+    let w = size("width", Axis::X, vb.map(|v| v.w))?;
+    let h = size("height", Axis::Y, vb.map(|v| v.h))?;
+    let (w, h) = match (w, h, vb) {
+        (Some(w), Some(h), _) => (w, h),
+        (Some(w), None, Some(vb)) => (w, w * vb.h / vb.w),
+        (None, Some(h), Some(vb)) => (h * vb.w / vb.h, h),
+        (None, None, Some(vb)) => (vb.w, vb.h),
+        (w, h, None) => (w.unwrap_or(100.0), h.unwrap_or(100.0)),
+    };
+    if !w.is_finite() || !h.is_finite() {
+        return Err(Error::InvalidNumber(format!(
+            "root size {w} × {h} is not finite"
+        )));
+    }
+    if w < 0.0 || h < 0.0 {
+        return Err(Error::Svg(format!("root size {w} × {h} is negative")));
+    }
+    let units = Units {
+        viewport: vb_size.unwrap_or(DVec2::new(w, h)),
+        root: DVec2::new(w, h),
+        font_size: 16.0,
+    };
+    let style = r.style(root, &initial, &units)?;
+    let mut t = match root.attribute("transform") {
+        Some(v) => parse_transform(v)?,
+        None => DAffine2::IDENTITY,
+    };
+    if let Some(vb) = vb {
+        let par = parse_aspect(root.attribute("preserveAspectRatio"));
+        t *= view_box_transform(vb, par, 0.0, 0.0, w, h);
+    }
+    if !t.is_finite() {
+        return Err(Error::InvalidNumber(
+            "root viewBox transform is not finite".into(),
+        ));
+    }
+    let mut scene = Scene::new(w, h);
+    if style.display_none || style.opacity <= 0.0 {
+        return Ok(r.finish(scene));
+    }
+    for e in &style.effects {
+        r.report(e);
+    }
+    let opacity = style.opacity;
+    let ctx = Ctx {
+        transform: t,
+        units: Units {
+            font_size: style.font_size,
+            ..units
+        },
+        style,
+    };
+    let children = r.walk(Frame {
+        next: root.first_element_child(),
+        siblings: true,
+        ctx,
+        out: Vec::new(),
+        opacity,
+        owner: root.id(),
+        use_size: None,
+        layers: 0,
+    })?;
+    scene.root.children = layer(opacity, children);
+    Ok(r.finish(scene))
+}

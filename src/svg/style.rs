@@ -1,34 +1,14 @@
-//! Presentation properties: where they are declared (attributes, the `style` attribute, style
-//! sheets), how they inherit, and their values (paints, CSS colours, opacities, stroke
-//! parameters).
+//! Presentation properties: how they inherit and what their values mean (colours, opacities,
+//! stroke parameters, font size for em units, effects that are reported).
 
-use super::css::Sheet;
-use super::units::{self, parse_fraction, parse_length, parse_length_list, Axis, Length, Unit, Units};
+use super::css::Decl;
+use super::paint::{color, parse_paint, url_id, Paint};
+use super::units::{
+    self, parse_fraction, parse_length, parse_length_list, Axis, Length, Unit, Units,
+};
 use crate::scene::{Color, FillRule, LineCap, LineJoin};
 use crate::Result;
-use std::borrow::Cow;
-use svgtypes::{PaintFallback, PaintOrder, PaintOrderKind};
-
-/// What a paint becomes when its paint server is not supported.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Fallback {
-    None,
-    Color(Color),
-    CurrentColor,
-}
-
-/// A `fill` or `stroke` value.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Paint {
-    None,
-    Color(Color),
-    /// Resolved against the `color` of the element that is drawn (CSS Color 4 inheritance).
-    CurrentColor,
-    /// A gradient or pattern (the feature name), drawn with its fallback.
-    Server(&'static str, Fallback),
-    /// `context-fill` / `context-stroke`: only meaningful for markers; drawn as none.
-    Context,
-}
+use svgtypes::{PaintOrder, PaintOrderKind};
 
 /// The computed values of the properties this reader uses.
 #[derive(Clone, Debug, PartialEq)]
@@ -85,174 +65,6 @@ impl Default for Computed {
     }
 }
 
-/// One declaration: property name, value, `!important`.
-pub(crate) type Decl<'a> = (Cow<'a, str>, Cow<'a, str>, bool);
-
-/// Properties read from attributes (other attributes are not presentation attributes here).
-const PROPERTIES: &[&str] = &[
-    "fill",
-    "fill-opacity",
-    "fill-rule",
-    "stroke",
-    "stroke-width",
-    "stroke-linecap",
-    "stroke-linejoin",
-    "stroke-miterlimit",
-    "stroke-dasharray",
-    "stroke-dashoffset",
-    "stroke-opacity",
-    "opacity",
-    "color",
-    "visibility",
-    "display",
-    "font-size",
-    "paint-order",
-    "clip-path",
-    "mask",
-    "filter",
-    "marker-start",
-    "marker-mid",
-    "marker-end",
-];
-
-/// Remove `/* … */` comments.
-pub(crate) fn strip_comments(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    let mut rest = text;
-    while let Some(i) = rest.find("/*") {
-        out.push_str(&rest[..i]);
-        rest = match rest[i + 2..].find("*/") {
-            Some(j) => &rest[i + 2 + j + 2..],
-            None => "",
-        };
-    }
-    out.push_str(rest);
-    out
-}
-
-/// Parse a CSS declaration block (`a: b; c: d !important`) into `out`.
-pub(crate) fn parse_declarations<'a>(text: &'a str, out: &mut Vec<Decl<'a>>) {
-    if text.contains("/*") {
-        let clean = strip_comments(text);
-        let mut owned = Vec::new();
-        parse_declarations(&clean, &mut owned);
-        out.extend(
-            owned
-                .into_iter()
-                .map(|(n, v, i)| (Cow::Owned(n.into_owned()), Cow::Owned(v.into_owned()), i)),
-        );
-        return;
-    }
-    for item in text.split(';') {
-        let Some((name, value)) = item.split_once(':') else {
-            continue;
-        };
-        let name = name.trim();
-        let mut value = value.trim();
-        let mut important = false;
-        if let Some(i) = value.rfind('!') {
-            if value[i + 1..].trim().eq_ignore_ascii_case("important") {
-                important = true;
-                value = value[..i].trim_end();
-            }
-        }
-        if !name.is_empty() && !value.is_empty() {
-            out.push((Cow::Borrowed(name), Cow::Borrowed(value), important));
-        }
-    }
-}
-
-/// Every declaration that applies to `node`, lowest priority first: presentation attributes,
-/// style sheet rules by specificity, the `style` attribute, then `!important` ones.
-pub(crate) fn declarations<'a>(node: roxmltree::Node<'a, '_>, sheet: &'a Sheet) -> Vec<Decl<'a>> {
-    let mut decls: Vec<Decl<'a>> = Vec::new();
-    for a in node.attributes() {
-        if a.namespace().is_none() && PROPERTIES.contains(&a.name()) {
-            decls.push((Cow::Borrowed(a.name()), Cow::Borrowed(a.value()), false));
-        }
-    }
-    sheet.declarations(node, &mut decls);
-    if let Some(style) = node.attribute("style") {
-        parse_declarations(style, &mut decls);
-    }
-    if decls.iter().any(|d| d.2) {
-        let (important, mut normal): (Vec<_>, Vec<_>) = decls.into_iter().partition(|d| d.2);
-        normal.extend(important);
-        decls = normal;
-    }
-    decls
-}
-
-/// Convert an svgtypes colour.
-pub(crate) fn color(c: svgtypes::Color) -> Color {
-    Color::rgba8(c.red, c.green, c.blue, c.alpha)
-}
-
-fn fallback(f: Option<PaintFallback>) -> Fallback {
-    match f {
-        None | Some(PaintFallback::None) => Fallback::None,
-        Some(PaintFallback::CurrentColor) => Fallback::CurrentColor,
-        Some(PaintFallback::Color(c)) => Fallback::Color(color(c)),
-    }
-}
-
-fn fallback_paint(f: Fallback) -> Paint {
-    match f {
-        Fallback::None => Paint::None,
-        Fallback::Color(c) => Paint::Color(c),
-        Fallback::CurrentColor => Paint::CurrentColor,
-    }
-}
-
-/// The id in `url(#id)`, if the value is one.
-pub(crate) fn url_id(value: &str) -> Option<&str> {
-    let v = value.trim().strip_prefix("url(")?;
-    let v = v.split_once(')')?.0.trim();
-    let v = v.trim_matches(|c| c == '"' || c == '\'');
-    v.strip_prefix('#')
-}
-
-/// Parse a paint; `tag_of` gives the element name behind an id. `None` when invalid.
-fn parse_paint<'t>(value: &str, parent: Paint, tag_of: &dyn Fn(&str) -> Option<&'t str>) -> Option<Paint> {
-    use svgtypes::Paint as P;
-    Some(match P::from_str(value).ok()? {
-        P::None => Paint::None,
-        P::Inherit => parent,
-        P::CurrentColor => Paint::CurrentColor,
-        P::Color(c) => Paint::Color(color(c)),
-        P::ContextFill | P::ContextStroke => Paint::Context,
-        P::FuncIRI(id, fb) => {
-            let fb = fallback(fb);
-            match tag_of(id) {
-                Some("linearGradient" | "radialGradient") => Paint::Server("gradient", fb),
-                Some("pattern") => Paint::Server("pattern", fb),
-                _ => fallback_paint(fb),
-            }
-        }
-    })
-}
-
-/// The colour a paint draws with, if any; reports an unsupported paint server.
-pub(crate) fn resolve_paint(p: Paint, current: Color, report: &mut dyn FnMut(&str)) -> Option<Color> {
-    match p {
-        Paint::None => None,
-        Paint::Color(c) => Some(c),
-        Paint::CurrentColor => Some(current),
-        Paint::Server(kind, fb) => {
-            report(kind);
-            match fb {
-                Fallback::None => None,
-                Fallback::Color(c) => Some(c),
-                Fallback::CurrentColor => Some(current),
-            }
-        }
-        Paint::Context => {
-            report("context paint");
-            None
-        }
-    }
-}
-
 fn font_size(value: &str, parent: f64, u: &Units) -> Result<Option<f64>> {
     let kw = match value {
         "inherit" => Some(parent),
@@ -274,7 +86,11 @@ fn font_size(value: &str, parent: f64, u: &Units) -> Result<Option<f64>> {
     Ok(match parse_length("font-size", value)? {
         Some(l) if l.n >= 0.0 => Some(match l.unit {
             Unit::Percent => parent * l.n / 100.0,
-            _ => Units { font_size: parent, ..*u }.resolve(l, Axis::Other),
+            _ => Units {
+                font_size: parent,
+                ..*u
+            }
+            .resolve(l, Axis::Other),
         }),
         _ => None,
     })

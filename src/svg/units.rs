@@ -109,11 +109,6 @@ pub(crate) struct Length {
 }
 
 impl Length {
-    pub const ZERO: Length = Length {
-        n: 0.0,
-        unit: Unit::None,
-    };
-
     pub fn percent(n: f64) -> Length {
         Length {
             n,
@@ -332,7 +327,14 @@ pub(crate) fn parse_aspect(text: Option<&str>) -> AspectRatio {
 }
 
 /// The transform that maps `vb` onto the viewport rectangle at `(x, y)` of size `(w, h)`.
-pub(crate) fn view_box_transform(vb: ViewBox, par: AspectRatio, x: f64, y: f64, w: f64, h: f64) -> DAffine2 {
+pub(crate) fn view_box_transform(
+    vb: ViewBox,
+    par: AspectRatio,
+    x: f64,
+    y: f64,
+    w: f64,
+    h: f64,
+) -> DAffine2 {
     let sx = w / vb.w;
     let sy = h / vb.h;
     let (sx, sy, fx, fy) = if par.align == Align::None {

@@ -19,15 +19,16 @@
 //! over the pixel. When the winding takes only two neighbouring values in the pixel, the fill
 //! rule is linear between them and coverage is exactly `min(|m|, 1)` (nonzero) or `m` folded
 //! into [0, 1] (even-odd). That holds when the pixel's pieces form one visit that is monotone
-//! in x or in y: such a chain cannot cross itself, so it cuts the pixel in two. Every other
-//! pixel, where several chains meet or one turns back on itself, goes to the exact resolve in
-//! [`resolve`] (Catmull 1978: clip to the pixel, then measure what the fill rule keeps).
+//! in x or in y: such a chain cannot cross itself, so it cuts the pixel in two. Other single
+//! chains, and two chains that do not meet, are checked in [`chains`]. Every other pixel, where
+//! chains meet or one turns back on itself, goes to the exact resolve in [`resolve`] (Catmull 1978: clip to the pixel, then measure what the fill rule keeps).
 //! Between visited pixels the winding is a constant integer, written as one span.
 //!
 //! Cost: proportional to the pieces (pixels the edges touch) plus the spans; rows the region
 //! does not reach are never visited.
 
 mod resolve;
+mod chains;
 
 use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
 use crate::edges::Line;
@@ -60,7 +61,7 @@ struct Visit {
 
 impl Visit {
     /// One chain that is monotone in y or in x cannot cross itself.
-    fn is_simple_chain(&self) -> bool {
+    fn is_monotone(&self) -> bool {
         self.dirs & 0b0011 != 0b0011 || self.dirs & 0b1100 != 0b1100
     }
 }
@@ -98,10 +99,12 @@ impl CoverageEngine for ExactEngine {
             width: edges.width(),
             current: None,
             last_end: DVec2::NAN,
+            contour_start: None,
         };
         for line in edges.lines() {
             walk.line(line);
         }
+        walk.close_contour();
         walk.flush();
 
         for (i, visits) in self.rows[..n_rows].iter_mut().enumerate() {
@@ -148,7 +151,13 @@ fn fine_row(
         let (cover, area) = here
             .iter()
             .fold((0.0, 0.0), |(c, a), v| (c + v.cover, a + v.area));
-        let value = if here.len() == 1 && here[0].is_simple_chain() {
+        let chain = |v: &Visit| &pieces[v.first as usize..v.end as usize];
+        let exact_by_accumulation = match here {
+            [v] => v.is_monotone() || chains::is_simple(chain(v)),
+            [a, b] => chains::accumulation_is_exact(chain(a), a.dirs, chain(b), b.dirs),
+            _ => false,
+        };
+        let value = if exact_by_accumulation {
             fold_winding(carry + area, rule)
         } else {
             let left = if prev.first().is_some_and(|v| v.x + 1 == x) {
@@ -157,8 +166,8 @@ fn fine_row(
                 &[]
             };
             resolver.coverage(
-                here.iter().flat_map(|v| &pieces[v.first as usize..v.end as usize]),
-                left.iter().flat_map(|v| &pieces[v.first as usize..v.end as usize]),
+                here.iter().flat_map(chain),
+                left.iter().flat_map(chain),
                 carry,
                 rule,
             )
@@ -212,12 +221,17 @@ struct Walk<'a> {
     current: Option<(u32, Visit)>,
     /// End of the last piece, in device coordinates, to tell whether the next one joins it.
     last_end: DVec2,
+    /// The first piece of the current contour: its index, start point and pixel.
+    contour_start: Option<(u32, DVec2, u32, u32)>,
 }
 
 impl Walk<'_> {
     /// Cut `line` at row boundaries, in its direction of travel.
     fn line(&mut self, line: &Line) {
         let (p0, p1) = (line.p0, line.p1);
+        if p0 != self.last_end {
+            self.close_contour();
+        }
         if p0.y == p1.y {
             self.row(p0, p1, p0.y.floor() as i64);
             return;
@@ -299,6 +313,9 @@ impl Walk<'_> {
         }
         let x = col as u32;
         let joins = a == self.last_end && matches!(self.current, Some((r, v)) if r == row && v.x == x);
+        if self.contour_start.is_none() {
+            self.contour_start = Some((self.pieces.len() as u32, a, row, x));
+        }
         self.last_end = b;
         if !joins {
             self.flush();
@@ -330,6 +347,32 @@ impl Walk<'_> {
             | ((q.x < p.x) as u8) << 3;
         self.pieces.push([p.x, p.y, q.x, q.y]);
         visit.end += 1;
+    }
+
+    /// A closed contour that ends in the pixel where it started would leave two visits
+    /// there (its first and its last) although they form one chain: join them, so the pixel
+    /// needs no resolve. The first visit's pieces are copied after the last one's.
+    fn close_contour(&mut self) {
+        let Some((first, start, row, x)) = self.contour_start.take() else {
+            return;
+        };
+        let Some((cur_row, cur)) = self.current.as_mut() else {
+            return;
+        };
+        if *cur_row != row || cur.x != x || cur.first == first || self.last_end != start {
+            return;
+        }
+        let bucket = &mut self.rows[(row - self.first_row) as usize];
+        let Some(i) = bucket.iter().rposition(|v| v.first == first) else {
+            return;
+        };
+        let head = bucket.swap_remove(i);
+        self.pieces
+            .extend_from_within(head.first as usize..head.end as usize);
+        cur.end += head.end - head.first;
+        cur.cover += head.cover;
+        cur.area += head.area;
+        cur.dirs |= head.dirs;
     }
 
     /// File the current visit under its row.

@@ -1,0 +1,104 @@
+//! Paints (`fill`, `stroke`): colours, `currentColor`, and paint servers, which are not
+//! supported and draw with their fallback.
+
+use crate::scene::Color;
+use svgtypes::PaintFallback;
+
+/// What a paint becomes when its paint server is not supported.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Fallback {
+    None,
+    Color(Color),
+    CurrentColor,
+}
+
+/// A `fill` or `stroke` value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Paint {
+    None,
+    Color(Color),
+    /// Resolved against the `color` of the element that is drawn (CSS Color 4 inheritance).
+    CurrentColor,
+    /// A gradient or pattern (the feature name), drawn with its fallback.
+    Server(&'static str, Fallback),
+    /// `context-fill` / `context-stroke`: only meaningful for markers; drawn as none.
+    Context,
+}
+
+/// Convert an svgtypes colour.
+pub(crate) fn color(c: svgtypes::Color) -> Color {
+    Color::rgba8(c.red, c.green, c.blue, c.alpha)
+}
+
+fn fallback(f: Option<PaintFallback>) -> Fallback {
+    match f {
+        None | Some(PaintFallback::None) => Fallback::None,
+        Some(PaintFallback::CurrentColor) => Fallback::CurrentColor,
+        Some(PaintFallback::Color(c)) => Fallback::Color(color(c)),
+    }
+}
+
+fn fallback_paint(f: Fallback) -> Paint {
+    match f {
+        Fallback::None => Paint::None,
+        Fallback::Color(c) => Paint::Color(c),
+        Fallback::CurrentColor => Paint::CurrentColor,
+    }
+}
+
+/// The id in `url(#id)`, if the value is one.
+pub(crate) fn url_id(value: &str) -> Option<&str> {
+    let v = value.trim().strip_prefix("url(")?;
+    let v = v.split_once(')')?.0.trim();
+    let v = v.trim_matches(|c| c == '"' || c == '\'');
+    v.strip_prefix('#')
+}
+
+/// Parse a paint; `tag_of` gives the element name behind an id. `None` when invalid.
+pub(crate) fn parse_paint<'t>(
+    value: &str,
+    parent: Paint,
+    tag_of: &dyn Fn(&str) -> Option<&'t str>,
+) -> Option<Paint> {
+    use svgtypes::Paint as P;
+    Some(match P::from_str(value).ok()? {
+        P::None => Paint::None,
+        P::Inherit => parent,
+        P::CurrentColor => Paint::CurrentColor,
+        P::Color(c) => Paint::Color(color(c)),
+        P::ContextFill | P::ContextStroke => Paint::Context,
+        P::FuncIRI(id, fb) => {
+            let fb = fallback(fb);
+            match tag_of(id) {
+                Some("linearGradient" | "radialGradient") => Paint::Server("gradient", fb),
+                Some("pattern") => Paint::Server("pattern", fb),
+                _ => fallback_paint(fb),
+            }
+        }
+    })
+}
+
+/// The colour a paint draws with, if any; reports an unsupported paint server.
+pub(crate) fn resolve_paint(
+    p: Paint,
+    current: Color,
+    report: &mut dyn FnMut(&str),
+) -> Option<Color> {
+    match p {
+        Paint::None => None,
+        Paint::Color(c) => Some(c),
+        Paint::CurrentColor => Some(current),
+        Paint::Server(kind, fb) => {
+            report(kind);
+            match fb {
+                Fallback::None => None,
+                Fallback::Color(c) => Some(c),
+                Fallback::CurrentColor => Some(current),
+            }
+        }
+        Paint::Context => {
+            report("context paint");
+            None
+        }
+    }
+}

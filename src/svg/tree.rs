@@ -1,0 +1,384 @@
+//! The tree walk: containers, viewports, `use`, `switch`, with an explicit stack.
+
+use super::css::{declarations, Sheet};
+use super::style::{self, compute, Computed};
+use super::units::{
+    parse_aspect, parse_transform, parse_view_box, view_box_transform, Axis, Length, Units,
+};
+use super::{
+    is_svg, layer, shapes, Document, ANIMATION, MAX_LAYER_DEPTH, MAX_USE_ELEMENTS, RENDERABLE,
+    UNSUPPORTED, XLINK_NS,
+};
+use crate::geometry::Path;
+use crate::scene::{ElementKind, Node, Scene};
+use crate::{Error, Result};
+use glam::{DAffine2, DVec2};
+use roxmltree::{Node as XNode, NodeId};
+use std::collections::{HashMap, HashSet};
+
+/// What children resolve against: transform to the canvas, lengths, inherited style.
+#[derive(Clone, Debug)]
+pub(super) struct Ctx {
+    pub transform: DAffine2,
+    pub units: Units,
+    pub style: Computed,
+}
+
+/// `use` width and height, which size a referenced `svg` or `symbol`.
+pub(super) type UseSize = (Option<Length>, Option<Length>);
+
+/// A container being walked.
+pub(super) struct Frame<'a, 'i> {
+    /// Next child to visit.
+    pub next: Option<XNode<'a, 'i>>,
+    /// Whether the siblings of `next` follow it (false for `use` and `switch`).
+    pub siblings: bool,
+    pub ctx: Ctx,
+    pub out: Vec<Node>,
+    pub opacity: f32,
+    pub owner: NodeId,
+    pub use_size: Option<UseSize>,
+    /// Groups with opacity on the stack, this one included.
+    pub layers: usize,
+}
+
+enum Action<'a, 'i> {
+    Skip,
+    Draw(Vec<Node>),
+    Enter(Box<Frame<'a, 'i>>),
+}
+
+pub(super) struct Reader<'a, 'i> {
+    ids: HashMap<&'a str, XNode<'a, 'i>>,
+    sheet: Sheet,
+    unsupported: Vec<String>,
+    /// Containers on the stack, to refuse `use` cycles.
+    active: HashSet<NodeId>,
+    /// `use` frames on the stack; geometry is cached while inside one.
+    uses: usize,
+    cache: HashMap<NodeId, Option<(Path, ElementKind)>>,
+    /// Elements visited inside `use` frames.
+    instances: usize,
+}
+
+impl<'a, 'i> Reader<'a, 'i> {
+    pub fn new(doc: &'a roxmltree::Document<'i>) -> Self {
+        let mut r = Reader {
+            ids: HashMap::new(),
+            sheet: Sheet::default(),
+            unsupported: Vec::new(),
+            active: HashSet::new(),
+            uses: 0,
+            cache: HashMap::new(),
+            instances: 0,
+        };
+        for n in doc.descendants().filter(|n| n.is_element()) {
+            if let Some(id) = n.attribute("id") {
+                r.ids.entry(id).or_insert(n);
+            }
+            if n.tag_name().name() == "style" && is_svg(n) {
+                if !matches!(n.attribute("type"), None | Some("text/css") | Some("")) {
+                    continue;
+                }
+                let text: String = n.children().filter_map(|c| c.text()).collect();
+                if !r.sheet.add(&text) {
+                    r.report("style element");
+                }
+            }
+        }
+        r
+    }
+
+    pub fn report(&mut self, kind: &str) {
+        if !self.unsupported.iter().any(|k| k == kind) {
+            self.unsupported.push(kind.to_string());
+        }
+    }
+
+    pub fn style(&self, node: XNode, parent: &Ctx, units: &Units) -> Result<Computed> {
+        let decls = declarations(node, &self.sheet);
+        let tag_of = |id: &str| self.ids.get(id).map(|n| n.tag_name().name());
+        compute(&decls, &parent.style, units, &tag_of)
+    }
+
+    pub fn finish(self, scene: Scene) -> Document {
+        Document {
+            scene,
+            unsupported: self.unsupported,
+        }
+    }
+
+    /// Walk a container and everything below it with an explicit stack; its draw items.
+    pub fn walk(&mut self, top: Frame<'a, 'i>) -> Result<Vec<Node>> {
+        self.active.insert(top.owner);
+        let mut stack = vec![top];
+        loop {
+            let f = stack.last_mut().expect("stack holds the top frame");
+            if let Some(node) = f.next.take() {
+                if f.siblings {
+                    f.next = node.next_sibling_element();
+                }
+                let (use_size, layers) = (f.use_size, f.layers);
+                let f = stack.last().expect("stack holds the top frame");
+                match self.visit(node, &f.ctx, use_size)? {
+                    Action::Skip => {}
+                    Action::Draw(nodes) => stack.last_mut().expect("frame").out.extend(nodes),
+                    Action::Enter(mut frame) => {
+                        frame.layers = layers + (frame.opacity < 1.0) as usize;
+                        if frame.layers > MAX_LAYER_DEPTH {
+                            return Err(Error::Svg(format!(
+                                "nesting too deep: more than {MAX_LAYER_DEPTH} nested groups with opacity"
+                            )));
+                        }
+                        if frame.use_size.is_some() {
+                            self.uses += 1;
+                        }
+                        self.active.insert(frame.owner);
+                        stack.push(*frame);
+                    }
+                }
+                continue;
+            }
+            let done = stack.pop().expect("stack holds the top frame");
+            self.active.remove(&done.owner);
+            if done.use_size.is_some() {
+                self.uses -= 1;
+            }
+            let Some(parent) = stack.last_mut() else {
+                return Ok(done.out);
+            };
+            parent.out.extend(layer(done.opacity, done.out));
+        }
+    }
+
+    /// Conditional processing: `requiredExtensions` (none supported) and `systemLanguage`
+    /// (English).
+    fn conditions(node: XNode) -> bool {
+        if node.attribute("requiredExtensions").is_some() {
+            return false;
+        }
+        match node.attribute("systemLanguage") {
+            None => true,
+            Some(langs) => langs.split(',').any(|l| {
+                let l = l.trim().to_ascii_lowercase();
+                l == "en" || l.starts_with("en-")
+            }),
+        }
+    }
+
+    fn visit(
+        &mut self,
+        node: XNode<'a, 'i>,
+        parent: &Ctx,
+        use_size: Option<UseSize>,
+    ) -> Result<Action<'a, 'i>> {
+        if !is_svg(node) {
+            return Ok(Action::Skip);
+        }
+        if self.uses > 0 {
+            self.instances += 1;
+            if self.instances > MAX_USE_ELEMENTS {
+                return Err(Error::Svg(format!(
+                    "<use> references expand to more than {MAX_USE_ELEMENTS} elements"
+                )));
+            }
+        }
+        let name = node.tag_name().name();
+        let known = matches!(name, "g" | "a" | "switch" | "svg" | "use")
+            || shapes::SHAPES.contains(&name)
+            || (name == "symbol" && use_size.is_some())
+            || UNSUPPORTED.contains(&name)
+            || ANIMATION.contains(&name);
+        if !known || !Self::conditions(node) {
+            return Ok(Action::Skip);
+        }
+        let style = self.style(node, parent, &parent.units)?;
+        if style.display_none || style.opacity <= 0.0 {
+            return Ok(Action::Skip);
+        }
+        if UNSUPPORTED.contains(&name) {
+            self.report(name);
+            return Ok(Action::Skip);
+        }
+        if ANIMATION.contains(&name) {
+            self.report("animation");
+            return Ok(Action::Skip);
+        }
+        for e in &style.effects {
+            self.report(e);
+        }
+        let t = match node.attribute("transform") {
+            Some(v) => parse_transform(v)?,
+            None => DAffine2::IDENTITY,
+        };
+        let units = Units {
+            font_size: style.font_size,
+            ..parent.units
+        };
+        let transform = parent.transform * t;
+        let opacity = style.opacity;
+        let frame = |next, siblings, ctx| {
+            Box::new(Frame {
+                next,
+                siblings,
+                ctx,
+                out: Vec::new(),
+                opacity,
+                owner: node.id(),
+                use_size: None,
+                layers: 0,
+            })
+        };
+        Ok(match name {
+            "g" | "a" => Action::Enter(frame(
+                node.first_element_child(),
+                true,
+                Ctx {
+                    transform,
+                    units,
+                    style,
+                },
+            )),
+            "switch" => {
+                let pick = node.children().find(|c| {
+                    is_svg(*c) && RENDERABLE.contains(&c.tag_name().name()) && Self::conditions(*c)
+                });
+                Action::Enter(frame(
+                    pick,
+                    false,
+                    Ctx {
+                        transform,
+                        units,
+                        style,
+                    },
+                ))
+            }
+            "svg" | "symbol" => {
+                let at = |n: &str, axis| -> Result<f64> {
+                    Ok(style::length_attr(node, n)?.map_or(0.0, |l| units.resolve(l, axis)))
+                };
+                let (x, y) = (at("x", Axis::X)?, at("y", Axis::Y)?);
+                let (uw, uh) = use_size.unwrap_or((None, None));
+                let full = Length::percent(100.0);
+                let wl = match uw {
+                    Some(l) => l,
+                    None => style::length_attr(node, "width")?.unwrap_or(full),
+                };
+                let hl = match uh {
+                    Some(l) => l,
+                    None => style::length_attr(node, "height")?.unwrap_or(full),
+                };
+                let (w, h) = (units.resolve(wl, Axis::X), units.resolve(hl, Axis::Y));
+                if !(w > 0.0 && h > 0.0) {
+                    return Ok(Action::Skip);
+                }
+                let vb = match node.attribute("viewBox") {
+                    Some(v) => parse_view_box(v)?,
+                    None => None,
+                };
+                let (vt, viewport) = match vb {
+                    Some(vb) => {
+                        let par = parse_aspect(node.attribute("preserveAspectRatio"));
+                        (
+                            view_box_transform(vb, par, x, y, w, h),
+                            DVec2::new(vb.w, vb.h),
+                        )
+                    }
+                    None => (
+                        DAffine2::from_translation(DVec2::new(x, y)),
+                        DVec2::new(w, h),
+                    ),
+                };
+                let transform = transform * vt;
+                if !transform.is_finite() {
+                    return Err(Error::InvalidNumber(format!(
+                        "<{name}> viewport transform is not finite"
+                    )));
+                }
+                let units = Units { viewport, ..units };
+                Action::Enter(frame(
+                    node.first_element_child(),
+                    true,
+                    Ctx {
+                        transform,
+                        units,
+                        style,
+                    },
+                ))
+            }
+            "use" => {
+                let href = node
+                    .attribute("href")
+                    .or_else(|| node.attribute((XLINK_NS, "href")))
+                    .unwrap_or("")
+                    .trim();
+                let Some(id) = href.strip_prefix('#') else {
+                    if !href.is_empty() {
+                        self.report("external reference");
+                    }
+                    return Ok(Action::Skip);
+                };
+                let Some(&target) = self.ids.get(id) else {
+                    return Ok(Action::Skip);
+                };
+                if target == node || self.active.contains(&target.id()) {
+                    return Ok(Action::Skip);
+                }
+                let at = |n: &str, axis| -> Result<f64> {
+                    Ok(style::length_attr(node, n)?.map_or(0.0, |l| units.resolve(l, axis)))
+                };
+                let (x, y) = (at("x", Axis::X)?, at("y", Axis::Y)?);
+                let transform = transform * DAffine2::from_translation(DVec2::new(x, y));
+                if !transform.is_finite() {
+                    return Err(Error::InvalidNumber("<use> transform is not finite".into()));
+                }
+                let size = (
+                    style::length_attr(node, "width")?,
+                    style::length_attr(node, "height")?,
+                );
+                let mut f = frame(
+                    Some(target),
+                    false,
+                    Ctx {
+                        transform,
+                        units,
+                        style,
+                    },
+                );
+                f.use_size = Some(size);
+                Action::Enter(f)
+            }
+            _ => self.draw(
+                node,
+                Ctx {
+                    transform,
+                    units,
+                    style,
+                },
+            )?,
+        })
+    }
+
+    /// A shape element's draw items: fill then stroke (or the reverse with `paint-order`).
+    fn draw(&mut self, node: XNode<'a, 'i>, ctx: Ctx) -> Result<Action<'a, 'i>> {
+        let name = node.tag_name().name();
+        // Geometry without units is the same wherever a `use` puts it: parse it once.
+        let cacheable = self.uses > 0 && matches!(name, "path" | "polyline" | "polygon");
+        let geometry = match self.cache.get(&node.id()) {
+            Some(g) if cacheable => g.clone(),
+            _ => {
+                let g = shapes::geometry(node, &ctx.units)?;
+                if cacheable {
+                    self.cache.insert(node.id(), g.clone());
+                }
+                g
+            }
+        };
+        let Some((path, kind)) = geometry else {
+            return Ok(Action::Skip);
+        };
+        let mut report = |k: &str| self.report(k);
+        let nodes = shapes::items(name, path, kind, ctx.transform, &ctx.style, &mut report)?;
+        Ok(Action::Draw(nodes))
+    }
+}

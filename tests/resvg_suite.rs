@@ -16,7 +16,11 @@ const MAX_SHARE_OFF: f64 = 0.005;
 
 /// Tests that do not meet the tolerance, with the reason. Each must still fail it, so the
 /// list stays honest.
-const KNOWN_DIFFERENCES: &[(&str, &str)] = &[];
+const KNOWN_DIFFERENCES: &[(&str, &str)] = &[(
+    "tests/shapes/rect/vw-and-vh-values.svg",
+    "vw/vh units are drawn as CSS Values 3 defines them; resvg does not support them and its \
+     reference image is empty",
+)];
 
 #[test]
 fn resvg_suite_matches_reference_pngs() {

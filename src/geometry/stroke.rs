@@ -52,7 +52,7 @@ pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path 
     }
     let out = kurbo::stroke(bez, &stroke, &StrokeOpts::default(), tolerance.max(1e-9));
     let dp = |p: Point| DVec2::new(p.x, p.y);
-    let mut result = Path::new();
+    let mut result = zero_length_caps(path, style);
     for el in out.elements() {
         result.push(match *el {
             K::MoveTo(p) => PathEl::MoveTo(dp(p)),
@@ -63,4 +63,59 @@ pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path 
         });
     }
     result
+}
+
+/// SVG draws a cap on a subpath of zero length when caps are round (a disc) or square (an
+/// axis-aligned square), which the stroker leaves out.
+fn zero_length_caps(path: &Path, style: &StrokeStyle) -> Path {
+    let mut caps = Path::new();
+    if style.cap == LineCap::Butt {
+        return caps;
+    }
+    let r = 0.5 * style.width;
+    let mut add = |p: DVec2| match style.cap {
+        LineCap::Round => {
+            for el in Path::circle(p.x, p.y, r).elements() {
+                caps.push(*el);
+            }
+        }
+        _ => {
+            for el in Path::rect(p.x - r, p.y - r, 2.0 * r, 2.0 * r).elements() {
+                caps.push(*el);
+            }
+        }
+    };
+    // Per subpath: its start, whether it has a segment, whether every point equals the start.
+    let mut sub: Option<(DVec2, bool, bool)> = None;
+    let mut finish = |sub: Option<(DVec2, bool, bool)>| {
+        if let Some((p, true, true)) = sub {
+            add(p);
+        }
+    };
+    for el in path.elements() {
+        match *el {
+            PathEl::MoveTo(p) => {
+                finish(sub.take());
+                sub = Some((p, false, true));
+            }
+            PathEl::LineTo(p) => {
+                if let Some(s) = sub.as_mut() {
+                    *s = (s.0, true, s.2 && p == s.0);
+                }
+            }
+            PathEl::QuadTo(c, p) => {
+                if let Some(s) = sub.as_mut() {
+                    *s = (s.0, true, s.2 && p == s.0 && c == s.0);
+                }
+            }
+            PathEl::CubicTo(c1, c2, p) => {
+                if let Some(s) = sub.as_mut() {
+                    *s = (s.0, true, s.2 && p == s.0 && c1 == s.0 && c2 == s.0);
+                }
+            }
+            PathEl::Close => {}
+        }
+    }
+    finish(sub);
+    caps
 }

@@ -6,5 +6,5 @@ fn main() {
     let doc = prefilter::svg::load(std::path::Path::new(&p)).unwrap();
     let opts = RenderOptions { width: Some(1024), ..Default::default() };
     let mut e = ExactEngine::new();
-    for _ in 0..n { std::hint::black_box(prefilter::render::render_with_engine(&doc.scene, &mut e, &opts).unwrap()); }
+    for _ in 0..n { std::hint::black_box(prefilter::render(&doc.scene, &Method::Exact, &opts).unwrap()); }
 }

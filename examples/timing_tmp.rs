@@ -12,7 +12,7 @@ fn main() {
         let mut img = None; let mut ts = None;
         for _ in 0..5 {
             let t = Instant::now();
-            img = Some(prefilter::render::render_with_engine(&doc.scene, &mut e, &opts).unwrap());
+            img = Some(prefilter::render(&doc.scene, &Method::Exact, &opts).unwrap());
             best = best.min(t.elapsed().as_secs_f64());
             let t = Instant::now();
             ts = Some(prefilter::reference::render_tiny_skia(&doc.scene, &opts).unwrap());

@@ -7,7 +7,7 @@
 
 use crate::composite::{ColorSpace, Image};
 use crate::geometry::{Path, PathEl};
-use crate::render::{canvas_size, paint_scene, ItemInfo, Painter, RenderOptions};
+use crate::render::{canvas_size, device_outline, display_list, Command, RenderOptions};
 use crate::scene::{Color, FillRule, Scene};
 use crate::{Error, Result};
 use tiny_skia as sk;
@@ -44,71 +44,56 @@ fn to_skia_path(path: &Path) -> Option<sk::Path> {
     b.finish()
 }
 
-/// Fills through tiny-skia, with a pixmap per open layer.
-struct SkiaPainter {
-    layers: Vec<sk::Pixmap>,
-    width: u32,
-    height: u32,
-    space: sk::ColorSpace,
+/// Fill `path` into `pixmap` with tiny-skia's anti-aliased `fill_path`.
+fn fill(pixmap: &mut sk::Pixmap, path: &Path, rule: FillRule, color: Color, space: sk::ColorSpace) {
+    let Some(path) = to_skia_path(path) else {
+        return;
+    };
+    let c = |v: f32| v.clamp(0.0, 1.0);
+    let Some(color) = sk::Color::from_rgba(c(color.r), c(color.g), c(color.b), c(color.a)) else {
+        return;
+    };
+    let mut paint = sk::Paint::default();
+    paint.set_color(color);
+    paint.anti_alias = true;
+    paint.colorspace = space;
+    let rule = match rule {
+        FillRule::NonZero => sk::FillRule::Winding,
+        FillRule::EvenOdd => sk::FillRule::EvenOdd,
+    };
+    pixmap.fill_path(&path, &paint, rule, sk::Transform::identity(), None);
 }
 
-impl Painter for SkiaPainter {
-    fn push_layer(&mut self) {
-        // Size checked by `canvas_size` before the first pixmap was made.
-        let layer = sk::Pixmap::new(self.width, self.height).expect("checked canvas size");
-        self.layers.push(layer);
-    }
-
-    fn pop_layer(&mut self, opacity: f32) {
-        let top = self.layers.pop().expect("layer pushed");
-        let paint = sk::PixmapPaint {
-            opacity,
-            ..Default::default()
-        };
-        let below = self.layers.last_mut().expect("base layer");
-        below.draw_pixmap(0, 0, top.as_ref(), &paint, sk::Transform::identity(), None);
-    }
-
-    fn fill(&mut self, outline: &Path, rule: FillRule, color: Color, _: &ItemInfo) {
-        let Some(path) = to_skia_path(outline) else {
-            return;
-        };
-        let Some(c) = sk::Color::from_rgba(
-            color.r.clamp(0.0, 1.0),
-            color.g.clamp(0.0, 1.0),
-            color.b.clamp(0.0, 1.0),
-            color.a.clamp(0.0, 1.0),
-        ) else {
-            return;
-        };
-        let mut paint = sk::Paint::default();
-        paint.set_color(c);
-        paint.anti_alias = true;
-        paint.colorspace = self.space;
-        let rule = match rule {
-            FillRule::NonZero => sk::FillRule::Winding,
-            FillRule::EvenOdd => sk::FillRule::EvenOdd,
-        };
-        let top = self.layers.last_mut().expect("base layer");
-        top.fill_path(&path, &paint, rule, sk::Transform::identity(), None);
-    }
-}
-
-/// Render `scene` by filling our device-space outlines with tiny-skia.
+/// Render `scene` by filling our device-space outlines with tiny-skia, one pixmap per open
+/// group layer, composited with tiny-skia's `draw_pixmap`.
 pub fn render_tiny_skia(scene: &Scene, options: &RenderOptions) -> Result<Image> {
     let (w, h, scale) = canvas_size(scene, options)?;
-    let base = sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")))?;
-    let mut painter = SkiaPainter {
-        layers: vec![base],
-        width: w,
-        height: h,
-        space: match options.color_space {
-            ColorSpace::Srgb => sk::ColorSpace::Linear,
-            ColorSpace::Linear => sk::ColorSpace::FullSRGBGamma,
-        },
+    let new_pixmap = || sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")));
+    let space = match options.color_space {
+        ColorSpace::Srgb => sk::ColorSpace::Linear,
+        ColorSpace::Linear => sk::ColorSpace::FullSRGBGamma,
     };
-    paint_scene(scene, scale, options.tolerance, &mut painter);
-    Ok(image_from_pixmap(&painter.layers[0]))
+    let mut layers = vec![new_pixmap()?];
+    for command in display_list(scene, scale) {
+        match command {
+            Command::PushLayer => layers.push(new_pixmap()?),
+            Command::PopLayer(opacity) => {
+                let top = layers.pop().expect("layer pushed");
+                let paint = sk::PixmapPaint {
+                    opacity,
+                    ..Default::default()
+                };
+                let below = layers.last_mut().expect("base layer");
+                below.draw_pixmap(0, 0, top.as_ref(), &paint, sk::Transform::identity(), None);
+            }
+            Command::Draw { shape, transform } => {
+                let outline = device_outline(shape, transform, options.tolerance);
+                let top = layers.last_mut().expect("base layer");
+                fill(top, &outline.path, outline.rule, shape.color, space);
+            }
+        }
+    }
+    Ok(image_from_pixmap(&layers[0]))
 }
 
 /// Render SVG text with resvg at the canvas size `options` gives for `scene` (the same

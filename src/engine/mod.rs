@@ -86,7 +86,7 @@ impl Coverage {
 }
 
 /// A coverage engine: computes the filtered coverage of fill regions.
-pub trait CoverageEngine {
+pub trait CoverageEngine: Send {
     /// The method name as the command line spells it.
     fn name(&self) -> String;
 

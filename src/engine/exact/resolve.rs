@@ -26,6 +26,7 @@ pub(super) struct Resolver {
     jumps: Vec<(f64, i32)>,
     ys: Vec<f64>,
     active: Vec<(f64, i32)>,
+    live: Vec<usize>,
 }
 
 impl Resolver {
@@ -74,6 +75,14 @@ impl Resolver {
         self.ys.sort_unstable_by(f64::total_cmp);
         self.ys.dedup();
 
+        // Sweep the slabs top to bottom, pieces sorted by their top, jumps by height.
+        self.pieces
+            .sort_unstable_by(|a, b| a[1].min(a[3]).total_cmp(&b[1].min(b[3])));
+        self.jumps.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let (mut next_piece, mut next_jump) = (0, 0);
+        let mut winding_left = k;
+        let mut live: Vec<usize> = std::mem::take(&mut self.live);
+        live.clear();
         let mut area = 0.0;
         for slab in self.ys.windows(2) {
             let (ya, yb) = (slab[0].max(0.0), slab[1].min(1.0));
@@ -82,21 +91,27 @@ impl Resolver {
                 continue;
             }
             let mid = 0.5 * (ya + yb);
-            let mut winding = k + self
-                .jumps
-                .iter()
-                .filter(|j| j.0 < mid)
-                .map(|j| j.1)
-                .sum::<i32>();
+            while next_jump < self.jumps.len() && self.jumps[next_jump].0 < mid {
+                winding_left += self.jumps[next_jump].1;
+                next_jump += 1;
+            }
+            while next_piece < self.pieces.len() && {
+                let p = &self.pieces[next_piece];
+                p[1].min(p[3]) < mid
+            } {
+                live.push(next_piece);
+                next_piece += 1;
+            }
+            let pieces = &self.pieces;
+            live.retain(|&i| pieces[i][1].max(pieces[i][3]) > mid);
             self.active.clear();
-            self.active.extend(
-                self.pieces
-                    .iter()
-                    .filter(|p| p[1].min(p[3]) < mid && mid < p[1].max(p[3]))
-                    .map(|p| (x_at(p, mid), if p[3] > p[1] { 1 } else { -1 })),
-            );
+            self.active.extend(live.iter().map(|&i| {
+                let p = &pieces[i];
+                (x_at(p, mid), if p[3] > p[1] { 1 } else { -1 })
+            }));
             self.active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
             // Walk the gaps left to right; the winding steps by each piece's direction.
+            let mut winding = winding_left;
             let mut x_prev = 0.0;
             for &(x, dir) in &self.active {
                 if rule.inside(winding) {
@@ -109,6 +124,7 @@ impl Resolver {
                 area += h * (1.0 - x_prev);
             }
         }
+        self.live = live;
         area.clamp(0.0, 1.0)
     }
 }

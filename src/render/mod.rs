@@ -5,10 +5,13 @@
 use crate::composite::{ColorSpace, Compositor, Image};
 use crate::edges::{Edges, Line};
 use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion, PointEngine};
-use crate::geometry::{flatten, stroke_outline, Path, DEFAULT_TOLERANCE};
-use crate::scene::{Color, ElementKind, FillRule, Group, Node, Scene, Shape, Style};
+use crate::geometry::{flatten, Path, DEFAULT_TOLERANCE};
+use crate::scene::{ElementKind, FillRule, Scene, Shape};
 use crate::{Error, Result};
-use glam::{DAffine2, DVec2};
+use glam::DAffine2;
+
+mod display_list;
+pub use display_list::{device_outline, display_list, Command, Outline};
 
 /// The largest canvas accepted, in pixels (8192 × 8192). Checked before anything is
 /// allocated; one f32 RGBA layer of this size takes 1 GiB.
@@ -126,82 +129,14 @@ fn check_tolerance(t: f64) -> Result<()> {
     }
 }
 
-/// What the scene walk hands to a renderer: groups and filled device-space outlines.
-pub trait Painter {
-    /// Start a group whose children composite into a layer.
-    fn push_layer(&mut self);
-    /// Composite the current layer with `opacity`.
-    fn pop_layer(&mut self, opacity: f32);
-    /// Fill `outline` (device pixels; strokes are already outlines) with `color`.
-    fn fill(&mut self, outline: &Path, rule: FillRule, color: Color, item: &ItemInfo);
-}
-
-/// Where a filled outline came from.
-#[derive(Clone, Copy, Debug)]
-pub struct ItemInfo {
-    pub kind: ElementKind,
-    /// User space to device pixels.
-    pub transform: DAffine2,
-    /// Whether the outline is a stroke's.
-    pub stroked: bool,
-}
-
-/// Walk `scene` in paint order, mapping each item by `scale` into device pixels and stroking
-/// with `tolerance` (device pixels).
-pub fn paint_scene(scene: &Scene, scale: f64, tolerance: f64, painter: &mut dyn Painter) {
-    let device = DAffine2::from_scale(DVec2::splat(scale));
-    paint_group(&scene.root, device, tolerance, painter);
-}
-
-fn paint_group(group: &Group, device: DAffine2, tolerance: f64, painter: &mut dyn Painter) {
-    for node in &group.children {
-        match node {
-            Node::Shape(shape) => paint_shape(shape, device, tolerance, painter),
-            Node::Group(g) if g.opacity >= 1.0 => paint_group(g, device, tolerance, painter),
-            Node::Group(g) if g.opacity > 0.0 => {
-                painter.push_layer();
-                paint_group(g, device, tolerance, painter);
-                painter.pop_layer(g.opacity);
-            }
-            Node::Group(_) => {}
-        }
-    }
-}
-
-fn paint_shape(shape: &Shape, device: DAffine2, tolerance: f64, painter: &mut dyn Painter) {
-    if shape.color.a <= 0.0 {
-        return;
-    }
-    let transform = device * shape.transform;
-    if !transform.is_finite() || transform.matrix2.determinant() == 0.0 {
-        return;
-    }
-    let (outline, rule, stroked) = match &shape.style {
-        Style::Fill(rule) => (shape.path.transformed(&transform), *rule, false),
-        Style::Stroke(style) => {
-            // Stroke in user space so the pen follows the transform; accurate to a quarter
-            // of the tolerance in device pixels.
-            let m = transform.matrix2;
-            let max_scale = m.x_axis.length().max(m.y_axis.length());
-            let user_tolerance = 0.25 * tolerance / max_scale;
-            let outline = stroke_outline(&shape.path, style, user_tolerance);
-            (outline.transformed(&transform), FillRule::NonZero, true)
-        }
-    };
-    if outline.is_empty() {
-        return;
-    }
-    let info = ItemInfo {
-        kind: shape.kind,
-        transform,
-        stroked,
-    };
-    painter.fill(&outline, rule, shape.color, &info);
-}
-
 /// Flatten a device-space `outline` and clip it into `edges` (whose canvas size is kept);
 /// `lines` is scratch space.
-pub(crate) fn outline_edges(outline: &Path, tolerance: f64, lines: &mut Vec<Line>, edges: &mut Edges) {
+pub(crate) fn outline_edges(
+    outline: &Path,
+    tolerance: f64,
+    lines: &mut Vec<Line>,
+    edges: &mut Edges,
+) {
     lines.clear();
     flatten(outline, tolerance, lines);
     edges.reset(edges.width(), edges.height());
@@ -210,42 +145,39 @@ pub(crate) fn outline_edges(outline: &Path, tolerance: f64, lines: &mut Vec<Line
     }
 }
 
-/// The painter of the coverage engines: flatten, clip, coverage, composite.
-struct EnginePainter<'a> {
-    engine: &'a mut dyn CoverageEngine,
-    compositor: Compositor,
+/// One engine with its scratch space: turns draw items into coverage.
+struct Worker<'a> {
+    engine: Box<dyn CoverageEngine + 'a>,
     tolerance: f64,
     lines: Vec<Line>,
     edges: Edges,
-    coverage: Coverage,
 }
 
-impl Painter for EnginePainter<'_> {
-    fn push_layer(&mut self) {
-        self.compositor.push_layer();
-    }
-
-    fn pop_layer(&mut self, opacity: f32) {
-        self.compositor.pop_layer(opacity);
-    }
-
-    fn fill(&mut self, outline: &Path, rule: FillRule, color: Color, item: &ItemInfo) {
-        outline_edges(outline, self.tolerance, &mut self.lines, &mut self.edges);
-        if self.edges.is_empty() {
-            return;
+impl<'a> Worker<'a> {
+    fn new(engine: Box<dyn CoverageEngine + 'a>, width: u32, height: u32, tolerance: f64) -> Self {
+        Worker {
+            engine,
+            tolerance,
+            lines: Vec::new(),
+            edges: Edges::new(width, height),
         }
+    }
+
+    /// Outline, flatten, clip and rasterise one item into `out`.
+    fn coverage(&mut self, shape: &Shape, transform: DAffine2, out: &mut Coverage) {
+        let outline = device_outline(shape, transform, self.tolerance);
+        outline_edges(&outline.path, self.tolerance, &mut self.lines, &mut self.edges);
         let region = FillRegion {
             edges: &self.edges,
-            rule,
-            kind: item.kind,
-            transform: item.transform,
+            rule: outline.rule,
+            kind: outline.kind,
+            transform: outline.transform,
         };
-        self.engine.fill(&region, &mut self.coverage);
-        self.compositor.fill(&self.coverage, color);
+        self.engine.fill(&region, out);
     }
 }
 
-/// Render `scene` with a coverage engine.
+/// Render `scene` with one coverage engine on the calling thread.
 pub fn render_with_engine(
     scene: &Scene,
     engine: &mut dyn CoverageEngine,
@@ -253,23 +185,96 @@ pub fn render_with_engine(
 ) -> Result<Image> {
     check_tolerance(options.tolerance)?;
     let (w, h, scale) = canvas_size(scene, options)?;
-    let mut painter = EnginePainter {
-        engine,
-        compositor: Compositor::new(w, h, options.color_space),
-        tolerance: options.tolerance,
-        lines: Vec::new(),
-        edges: Edges::new(w, h),
-        coverage: Coverage::default(),
+    let mut compositor = Compositor::new(w, h, options.color_space);
+    let mut worker = Worker::new(Box::new(BorrowedEngine(engine)), w, h, options.tolerance);
+    let mut coverage = Coverage::default();
+    for command in display_list(scene, scale) {
+        match command {
+            Command::PushLayer => compositor.push_layer(),
+            Command::PopLayer(opacity) => compositor.pop_layer(opacity),
+            Command::Draw { shape, transform } => {
+                worker.coverage(shape, transform, &mut coverage);
+                compositor.fill(&coverage, shape.color);
+            }
+        }
+    }
+    Ok(compositor.finish())
+}
+
+/// Lends a caller's engine to a [`Worker`].
+struct BorrowedEngine<'a>(&'a mut dyn CoverageEngine);
+
+impl CoverageEngine for BorrowedEngine<'_> {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+
+    fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
+        self.0.fill(region, out)
+    }
+}
+
+/// Draw items rasterised together before they are composited in order.
+const BATCH: usize = 48;
+
+/// Render `scene` with an engine per worker thread from `make_engine`. Items are rasterised
+/// in parallel, a batch at a time, while the previous batch is composited in paint order, so
+/// the pixels are bit-identical to [`render_with_engine`] for any number of threads.
+pub fn render_parallel(
+    scene: &Scene,
+    make_engine: &(dyn Fn() -> Box<dyn CoverageEngine> + Sync),
+    options: &RenderOptions,
+) -> Result<Image> {
+    use rayon::prelude::*;
+    use std::sync::Mutex;
+    check_tolerance(options.tolerance)?;
+    let (w, h, scale) = canvas_size(scene, options)?;
+    let mut compositor = Compositor::new(w, h, options.color_space);
+    let workers: Vec<Mutex<Worker<'static>>> = (0..rayon::current_num_threads().max(1))
+        .map(|_| Mutex::new(Worker::new(make_engine(), w, h, options.tolerance)))
+        .collect();
+    // Each batch's coverage goes into buffers reused two batches later.
+    let rasterise = |batch: &[Command<'_>], out: &mut Vec<Coverage>| {
+        out.resize_with(batch.len(), Coverage::default);
+        out.par_iter_mut().zip(batch).for_each(|(coverage, command)| {
+            coverage.clear();
+            if let Command::Draw { shape, transform } = *command {
+                let i = rayon::current_thread_index().unwrap_or(0) % workers.len();
+                let mut worker = workers[i].lock().unwrap_or_else(|e| e.into_inner());
+                worker.coverage(shape, transform, coverage);
+            }
+        });
     };
-    paint_scene(scene, scale, options.tolerance, &mut painter);
-    Ok(painter.compositor.finish())
+    let composite = |compositor: &mut Compositor, batch: &[Command<'_>], coverages: &[Coverage]| {
+        for (command, coverage) in batch.iter().zip(coverages) {
+            match *command {
+                Command::PushLayer => compositor.push_layer(),
+                Command::PopLayer(opacity) => compositor.pop_layer(opacity),
+                Command::Draw { shape, .. } => compositor.fill(coverage, shape.color),
+            }
+        }
+    };
+    let list = display_list(scene, scale);
+    let (mut ready, mut next) = (Vec::new(), Vec::new());
+    let mut previous: &[Command<'_>] = &[];
+    for batch in list.chunks(BATCH) {
+        rayon::join(
+            || composite(&mut compositor, previous, &ready),
+            || rasterise(batch, &mut next),
+        );
+        std::mem::swap(&mut ready, &mut next);
+        previous = batch;
+    }
+    composite(&mut compositor, previous, &ready);
+    Ok(compositor.finish())
 }
 
 /// Render `scene` with `method`. [`Method::Resvg`] needs the SVG text: see
 /// [`crate::reference::render_resvg`].
 pub fn render(scene: &Scene, method: &Method, options: &RenderOptions) -> Result<Image> {
-    if let Some(mut engine) = method.engine() {
-        return render_with_engine(scene, engine.as_mut(), options);
+    if method.engine().is_some() {
+        let make = || method.engine().expect("method has an engine");
+        return render_parallel(scene, &make, options);
     }
     match method {
         #[cfg(feature = "tiny-skia")]

@@ -1,0 +1,87 @@
+//! The scene flattened into paint order: what every renderer consumes.
+//!
+//! The walk over the scene tree yields layer pushes and pops (for group opacity) and the
+//! draw items with their full device transform. Turning an item into a device-space outline
+//! (stroking included) is [`device_outline`], which renderers call where it suits them — the
+//! coverage engines call it on worker threads.
+
+use crate::geometry::{stroke_outline, Path};
+use crate::scene::{ElementKind, FillRule, Group, Node, Scene, Shape, Style};
+use glam::{DAffine2, DVec2};
+
+/// One step of painting.
+#[derive(Clone, Copy, Debug)]
+pub enum Command<'a> {
+    /// Start a group whose children composite into a layer of their own.
+    PushLayer,
+    /// Composite the current layer with this opacity.
+    PopLayer(f32),
+    /// Draw an item with `transform` from its user space to device pixels.
+    Draw {
+        shape: &'a Shape,
+        transform: DAffine2,
+    },
+}
+
+/// The commands that paint `scene` at `scale` device pixels per scene pixel. Invisible items
+/// (transparent, or under a singular or non-finite transform) are left out.
+pub fn display_list(scene: &Scene, scale: f64) -> Vec<Command<'_>> {
+    let device = DAffine2::from_scale(DVec2::splat(scale));
+    let mut out = Vec::new();
+    walk(&scene.root, device, &mut out);
+    out
+}
+
+fn walk<'a>(group: &'a Group, device: DAffine2, out: &mut Vec<Command<'a>>) {
+    for node in &group.children {
+        match node {
+            Node::Shape(shape) => {
+                let transform = device * shape.transform;
+                let visible = shape.color.a > 0.0
+                    && transform.is_finite()
+                    && transform.matrix2.determinant() != 0.0;
+                if visible {
+                    out.push(Command::Draw { shape, transform });
+                }
+            }
+            Node::Group(g) if g.opacity >= 1.0 => walk(g, device, out),
+            Node::Group(g) if g.opacity > 0.0 => {
+                out.push(Command::PushLayer);
+                walk(g, device, out);
+                out.push(Command::PopLayer(g.opacity));
+            }
+            Node::Group(_) => {}
+        }
+    }
+}
+
+/// A draw item as a filled outline in device pixels.
+#[derive(Clone, Debug)]
+pub struct Outline {
+    pub path: Path,
+    pub rule: FillRule,
+    pub kind: ElementKind,
+    /// User space to device pixels.
+    pub transform: DAffine2,
+}
+
+/// The device-space outline of `shape` under `transform`. Strokes are outlined in user space
+/// (so the pen follows the transform, as SVG requires) to a quarter of `tolerance` device
+/// pixels, and filled with the nonzero rule.
+pub fn device_outline(shape: &Shape, transform: DAffine2, tolerance: f64) -> Outline {
+    let (path, rule) = match &shape.style {
+        Style::Fill(rule) => (shape.path.transformed(&transform), *rule),
+        Style::Stroke(style) => {
+            let m = transform.matrix2;
+            let max_scale = m.x_axis.length().max(m.y_axis.length());
+            let outline = stroke_outline(&shape.path, style, 0.25 * tolerance / max_scale);
+            (outline.transformed(&transform), FillRule::NonZero)
+        }
+    };
+    Outline {
+        path,
+        rule,
+        kind: shape.kind,
+        transform,
+    }
+}

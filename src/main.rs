@@ -53,7 +53,8 @@ enum Command {
 fn main() -> ExitCode {
     // A bug must still end as one error line and exit status 1, never a backtrace dump.
     std::panic::set_hook(Box::new(|info| {
-        eprintln!("error: internal error (please report): {info}");
+        let message = info.to_string().replace('\n', ": ");
+        eprintln!("error: internal error (please report): {message}");
     }));
     let cli = Cli::parse();
     match std::panic::catch_unwind(|| run(cli)) {

@@ -13,11 +13,11 @@ mod support;
 use prefilter::{FillRule, Path};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
-use support::reference::{
-    coverage_overlay, coverage_overlay_stats, coverage_slabs, pixel_areas, shoelace, Contour,
-    Pt, Rule,
-};
 use std::cell::Cell;
+use support::reference::{
+    coverage_overlay, coverage_overlay_stats, coverage_slabs, pixel_areas, shoelace, Contour, Pt,
+    Rule,
+};
 use support::{exact, exact_path, runner, storage_slack, Max};
 
 const RULES: [FillRule; 2] = [FillRule::NonZero, FillRule::EvenOdd];
@@ -109,7 +109,9 @@ fn references_agree_on_random_paths() {
                 max_move_steps.see(stats.max_move / stats.grid_step, String::new);
                 for (i, (&x, &y)) in a.iter().zip(&b).enumerate() {
                     let d = (x - y).abs();
-                    worst.see(d, || format!("{} pixel {i} of {contours:?}", rule_name(rule)));
+                    worst.see(d, || {
+                        format!("{} pixel {i} of {contours:?}", rule_name(rule))
+                    });
                     prop_assert!(
                         d <= 1e-9,
                         "{}: pixel ({}, {}): i_overlay reference {x}, slab reference {y}",
@@ -199,7 +201,13 @@ fn exact_matches_references_on_random_paths() {
 /// rounded mean −0.6 → −1 along the whole left side: coverage 1 instead of 0.6.
 #[test]
 fn thin_rect_in_one_row_resolves_to_its_height() {
-    let cov = exact_path(&Path::rect(0.5, 0.2, 3.0, 0.6), FillRule::NonZero, 5, 1, 1e-3);
+    let cov = exact_path(
+        &Path::rect(0.5, 0.2, 3.0, 0.6),
+        FillRule::NonZero,
+        5,
+        1,
+        1e-3,
+    );
     let want = [0.3, 0.6, 0.6, 0.3, 0.0];
     for (x, (&g, &t)) in cov.iter().zip(&want).enumerate() {
         assert!(
@@ -250,7 +258,8 @@ fn simple_polygon_inside_canvas_sums_to_its_area() {
                 let cov = exact(std::slice::from_ref(&poly), rule, W, W);
                 check_unit_interval(&cov)?;
                 let sum: f64 = cov.iter().sum();
-                let bound: f64 = cov.iter().map(|&v| storage_slack(v)).sum::<f64>() + 1e-12 * (1.0 + area);
+                let bound: f64 =
+                    cov.iter().map(|&v| storage_slack(v)).sum::<f64>() + 1e-12 * (1.0 + area);
                 prop_assert!(
                     (sum - area).abs() <= bound,
                     "{}: Σ coverage {sum} vs area {area} ({poly:?})",
@@ -263,7 +272,10 @@ fn simple_polygon_inside_canvas_sums_to_its_area() {
             Ok(())
         })
         .unwrap();
-    println!("simple polygons: max relative |Σ coverage − area| = {:.3e}", worst_rel.get());
+    println!(
+        "simple polygons: max relative |Σ coverage − area| = {:.3e}",
+        worst_rel.get()
+    );
 }
 
 /// A convex polygon: points on an ellipse at sorted angles.
@@ -271,7 +283,9 @@ fn convex(cx: f64, cy: f64, rx: f64, ry: f64, angles: &[f64]) -> Contour {
     let mut a: Vec<f64> = angles.to_vec();
     a.sort_by(f64::total_cmp);
     a.dedup_by(|x, y| (*x - *y).abs() < 1e-3);
-    a.iter().map(|&t| [cx + rx * t.cos(), cy + ry * t.sin()]).collect()
+    a.iter()
+        .map(|&t| [cx + rx * t.cos(), cy + ry * t.sin()])
+        .collect()
 }
 
 #[test]
@@ -456,7 +470,12 @@ fn two_overlapping_rectangles_union_and_symmetric_difference() {
     let strategy = (rect.clone(), rect, any::<bool>());
     runner(128)
         .run(&strategy, |(a, b, opposite)| {
-            let i = [a[0].max(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].min(b[3])];
+            let i = [
+                a[0].max(b[0]),
+                a[1].max(b[1]),
+                a[2].min(b[2]),
+                a[3].min(b[3]),
+            ];
             let contours = vec![rect_contour(a, false), rect_contour(b, opposite)];
             for rule in RULES {
                 let got = exact(&contours, rule, W, W);
@@ -617,7 +636,10 @@ fn many_concentric_squares_in_one_pixel() {
         let contours: Vec<Contour> = (1..=n)
             .map(|k| {
                 let s = half(k);
-                rect_contour([2.5 - s, 2.5 - s, 2.5 + s, 2.5 + s], alternate && k % 2 == 0)
+                rect_contour(
+                    [2.5 - s, 2.5 - s, 2.5 + s, 2.5 + s],
+                    alternate && k % 2 == 0,
+                )
             })
             .collect();
         // Windings from the outside in: 1, 2, 3, … (same direction) or 1, 0, 1, 0, ….
@@ -644,7 +666,14 @@ fn many_concentric_squares_in_one_pixel() {
 fn many_random_contours_crossing_one_pixel() {
     // 8–40 triangles with a vertex in pixel (1, 1) of a 3 × 3 canvas, most reaching out
     // of it.
-    let tri = (1.0..2.0f64, 1.0..2.0f64, -0.5..3.5f64, -0.5..3.5f64, -0.5..3.5f64, -0.5..3.5f64)
+    let tri = (
+        1.0..2.0f64,
+        1.0..2.0f64,
+        -0.5..3.5f64,
+        -0.5..3.5f64,
+        -0.5..3.5f64,
+        -0.5..3.5f64,
+    )
         .prop_map(|(a, b, c, d, e, f)| vec![[a, b], [c, d], [e, f]]);
     let strategy = prop::collection::vec(tri, 8..=40);
     let worst = Max::default();
@@ -662,7 +691,10 @@ fn many_random_contours_crossing_one_pixel() {
             Ok(())
         })
         .unwrap();
-    println!("many contours: max difference beyond storage rounding {:.3e}", worst.get());
+    println!(
+        "many contours: max difference beyond storage rounding {:.3e}",
+        worst.get()
+    );
 }
 
 #[test]
@@ -682,7 +714,10 @@ fn specks_add_exactly_their_area() {
             let a1 = shoelace(&unit).abs();
             prop_assume!(a1 > 0.05);
             let k = (target / a1).sqrt();
-            let mut tri: Contour = unit.iter().map(|u| [cx + k * u[0], cy + k * u[1]]).collect();
+            let mut tri: Contour = unit
+                .iter()
+                .map(|u| [cx + k * u[0], cy + k * u[1]])
+                .collect();
             if reverse {
                 tri.reverse();
             }
@@ -717,7 +752,10 @@ fn thin_slivers_add_their_area() {
     // (~6e-11 at 1e-3).
     let sum: f64 = got.iter().sum();
     let bound = got.iter().map(|&v| storage_slack(v)).sum::<f64>() + 1e-12;
-    assert!((sum - 0.25).abs() <= bound, "Σ coverage {sum}, area 0.25 (bound {bound:.2e})");
+    assert!(
+        (sum - 0.25).abs() <= bound,
+        "Σ coverage {sum}, area 0.25 (bound {bound:.2e})"
+    );
 
     // Random slivers 1e-4 … 1e-2 px thick, at any angle, over a 64 × 8 canvas.
     let strategy = (
@@ -733,10 +771,15 @@ fn thin_slivers_add_their_area() {
             }
             for rule in RULES {
                 let got = exact(std::slice::from_ref(&s), rule, 64, 8);
-                check_close(&got, &pixel_areas(&s, 64, 8), 64, F64_SLACK, rule_name(rule))?;
+                check_close(
+                    &got,
+                    &pixel_areas(&s, 64, 8),
+                    64,
+                    F64_SLACK,
+                    rule_name(rule),
+                )?;
             }
             Ok(())
         })
         .unwrap();
 }
-

@@ -42,7 +42,13 @@ pub fn exact(contours: &[Contour], rule: FillRule, w: usize, h: usize) -> Vec<f6
 pub fn storage_is_f32() -> bool {
     static F32: OnceLock<bool> = OnceLock::new();
     *F32.get_or_init(|| {
-        let v = exact_path(&Path::rect(0.0, 0.0, 0.1, 1.0), FillRule::NonZero, 1, 1, 1e-3)[0];
+        let v = exact_path(
+            &Path::rect(0.0, 0.0, 0.1, 1.0),
+            FillRule::NonZero,
+            1,
+            1,
+            1e-3,
+        )[0];
         assert!((v - 0.1).abs() < 1e-7, "0.1 px column has coverage {v}");
         v == 0.1f32 as f64
     })

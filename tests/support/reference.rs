@@ -222,8 +222,9 @@ pub fn resolve_overlay(contours: &[Contour], rule: Rule) -> (Vec<Vec<Contour>>, 
         preserve_output_collinear: true,
         ..Default::default()
     };
-    let shapes: Vec<Vec<Contour>> = FloatOverlay::with_subj_custom(&input, options, Solver::default())
-        .overlay(OverlayRule::Subject, fill);
+    let shapes: Vec<Vec<Contour>> =
+        FloatOverlay::with_subj_custom(&input, options, Solver::default())
+            .overlay(OverlayRule::Subject, fill);
 
     // The adapter's grid (i_float's FloatPointAdapter::new): 2^(floor(log2 half) - 29).
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -233,7 +234,9 @@ pub fn resolve_overlay(contours: &[Contour], rule: Rule) -> (Vec<Vec<Contour>>, 
             hi[k] = hi[k].max(p[k]);
         }
     }
-    let half = (0.5 * (hi[0] - lo[0])).max(0.5 * (hi[1] - lo[1])).max(1e-300);
+    let half = (0.5 * (hi[0] - lo[0]))
+        .max(0.5 * (hi[1] - lo[1]))
+        .max(1e-300);
     stats.grid_step = (half.log2().floor() - 29.0).exp2();
     let radius = 4096.0 * stats.grid_step;
 

@@ -9,9 +9,11 @@
 //! over the gaps where the fill rule holds. The result is the exact area up to f64 rounding.
 //!
 //! The winding just left of the pixel, `w_left(y)`, is not constant along its side when edges
-//! cross that side. It changes exactly where a piece of the left neighbour with `dy ≠ 0`
-//! touches the shared side at height `t`: +1 for `y > t` where such a piece starts there, −1
-//! where one ends there. The constant `K = w_left(0⁺)` follows from the mean `c` of
+//! cross that side. Walking down a vertical line, the winding steps by −1 where the path
+//! crosses it going right and by +1 where it crosses going left (horizontal edges too: a
+//! horizontal edge carries the step of an edge that ended far to the left). So `w_left`
+//! changes exactly where a piece of the left neighbour touches the shared side at height
+//! `t`: +1 for `y > t` where such a piece starts there, −1 where one ends there. The constant `K = w_left(0⁺)` follows from the mean `c` of
 //! `w_left` over the side (the prefix sum of `cover`): `c = K + Σ J_i (1 − t_i)`.
 //!
 //! Cost is O(n²) for the crossings and O(s · n log n) for the slabs of a pixel with n pieces;
@@ -45,7 +47,9 @@ impl Resolver {
         self.ys.clear();
         // Horizontal pieces change no winding.
         self.pieces.extend(here.filter(|p| p[1] != p[3]).copied());
-        for p in left.filter(|p| p[1] != p[3]) {
+        // Every piece of the left neighbour that reaches the shared side crosses the line
+        // just left of this pixel, horizontal ones included.
+        for p in left {
             if p[0] == 1.0 {
                 self.jumps.push((p[1], 1));
             }

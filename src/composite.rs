@@ -137,7 +137,10 @@ impl Compositor {
         let w = self.width as usize;
         let (layer, dirty) = &mut self.layers[self.depth];
         for c in &coverage.cells {
-            over(&mut layer[c.y as usize * w + c.x as usize], paint.map(|v| v * c.value));
+            over(
+                &mut layer[c.y as usize * w + c.x as usize],
+                paint.map(|v| v * c.value),
+            );
             dirty.add(c.x, c.x + 1, c.y);
         }
         for s in &coverage.spans {

@@ -24,6 +24,6 @@ pub mod svg;
 pub use composite::{ColorSpace, Image};
 pub use engine::{CoverageEngine, ExactEngine};
 pub use error::{Error, Result};
-pub use render::{render, Method, RenderOptions, MAX_CANVAS_PIXELS};
 pub use geometry::{Path, PathEl};
-pub use scene::{Color, ElementKind, FillRule, Group, Node, Scene, Shape, Style, StrokeStyle};
+pub use render::{render, Method, RenderOptions, MAX_CANVAS_PIXELS};
+pub use scene::{Color, ElementKind, FillRule, Group, Node, Scene, Shape, StrokeStyle, Style};

@@ -14,7 +14,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "prefilter", version, about = "Analytic prefiltering 2D rasterizer")]
+#[command(
+    name = "prefilter",
+    version,
+    about = "Analytic prefiltering 2D rasterizer"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

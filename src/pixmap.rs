@@ -59,7 +59,12 @@ impl Pixmap {
     /// The premultiplied RGBA of pixel `(x, y)`.
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = (y as usize * self.width as usize + x as usize) * 4;
-        [self.data[i], self.data[i + 1], self.data[i + 2], self.data[i + 3]]
+        [
+            self.data[i],
+            self.data[i + 1],
+            self.data[i + 2],
+            self.data[i + 3],
+        ]
     }
 
     /// A view to draw into.
@@ -81,7 +86,9 @@ fn check_size(width: u32, height: u32) -> Result<()> {
         || height > MAX_CANVAS_SIDE
         || width as u64 * height as u64 > MAX_CANVAS_PIXELS
     {
-        return Err(Error::Canvas(format!("{width} × {height} is over the limit")));
+        return Err(Error::Canvas(format!(
+            "{width} × {height} is over the limit"
+        )));
     }
     Ok(())
 }
@@ -128,7 +135,9 @@ impl<'a> PixmapMut<'a> {
             let px = &mut self.data[i..i + 4];
             let k = 1.0 - paint[3] * value / 255.0;
             for c in 0..4 {
-                px[c] = (paint[c] * value + k * px[c] as f32).round().clamp(0.0, 255.0) as u8;
+                px[c] = (paint[c] * value + k * px[c] as f32)
+                    .round()
+                    .clamp(0.0, 255.0) as u8;
             }
         };
         for c in &coverage.cells {

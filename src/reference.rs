@@ -104,10 +104,7 @@ pub fn render_resvg(svg_text: &str, scene: &Scene, options: &RenderOptions) -> R
     let tree = resvg::usvg::Tree::from_str(svg_text, &resvg::usvg::Options::default())
         .map_err(|e| Error::Svg(format!("resvg: {e}")))?;
     let size = tree.size();
-    let transform = sk::Transform::from_scale(
-        w as f32 / size.width(),
-        h as f32 / size.height(),
-    );
+    let transform = sk::Transform::from_scale(w as f32 / size.width(), h as f32 / size.height());
     let mut pixmap = sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")))?;
     resvg::render(&tree, transform, &mut pixmap.as_mut());
     Ok(image_from_pixmap(&pixmap))

@@ -35,7 +35,13 @@ fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
     assert_eq!((10 + header_len) % 64, 0, "header padded to 64 bytes");
     let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
     assert!(header.contains("'descr': '<f4'") && header.contains("'fortran_order': False"));
-    let shape_text = header.split("'shape': (").nth(1).unwrap().split(')').next().unwrap();
+    let shape_text = header
+        .split("'shape': (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
     let shape: Vec<usize> = shape_text
         .split(',')
         .filter(|s| !s.trim().is_empty())
@@ -52,7 +58,11 @@ fn read_npy(path: &Path) -> (Vec<usize>, Vec<f32>) {
 /// and no output file.
 fn assert_bad_input(out: &Output, output_file: &Path, what: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{what}: status; stderr: {stderr}");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{what}: status; stderr: {stderr}"
+    );
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 1, "{what}: one line on stderr, got {stderr:?}");
     assert!(lines[0].starts_with("error: "), "{what}: {stderr:?}");
@@ -63,7 +73,10 @@ fn assert_bad_input(out: &Output, output_file: &Path, what: &str) {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".tmp"))
         .collect();
-    assert!(leftovers.is_empty(), "{what}: temporary files left: {leftovers:?}");
+    assert!(
+        leftovers.is_empty(),
+        "{what}: temporary files left: {leftovers:?}"
+    );
 }
 
 #[test]
@@ -77,7 +90,11 @@ fn renders_a_black_square_with_its_coverage_in_alpha() {
     );
     let npy = dir.join("out.npy");
     let out = prefilter(&["render", &svg, "-o", npy.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (shape, v) = read_npy(&npy);
     assert_eq!(shape, vec![4, 8, 4]);
     // Closed form: the overlap of [1.25, 3.75] × [0.5, 3.5] with each pixel square.
@@ -86,7 +103,11 @@ fn renders_a_black_square_with_its_coverage_in_alpha() {
         for x in 0..8 {
             let want = overlap(1.25, 3.75, x as f64) * overlap(0.5, 3.5, y as f64);
             let px = &v[(y * 8 + x) * 4..(y * 8 + x) * 4 + 4];
-            assert!((px[3] as f64 - want).abs() < 1e-6, "({x},{y}): {} vs {want}", px[3]);
+            assert!(
+                (px[3] as f64 - want).abs() < 1e-6,
+                "({x},{y}): {} vs {want}",
+                px[3]
+            );
             assert_eq!(&px[..3], &[0.0, 0.0, 0.0], "black stays black");
         }
     }
@@ -101,8 +122,19 @@ fn width_and_zoom_set_the_canvas() {
         br#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="30"><circle cx="20" cy="15" r="9"/></svg>"#,
     );
     let png = dir.join("w.png");
-    let out = prefilter(&["render", &svg, "-o", png.to_str().unwrap(), "--width", "100"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = prefilter(&[
+        "render",
+        &svg,
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "100",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_eq!(image::image_dimensions(&png).unwrap(), (100, 75));
     let png = dir.join("z.png");
     let out = prefilter(&["render", &svg, "-o", png.to_str().unwrap(), "--zoom", "0.5"]);
@@ -126,8 +158,16 @@ fn every_method_renders_the_showcase() {
             "--width",
             "128",
         ]);
-        assert!(out.status.success(), "{method}: {}", String::from_utf8_lossy(&out.stderr));
-        assert_eq!(image::image_dimensions(&png).unwrap(), (128, 128), "{method}");
+        assert!(
+            out.status.success(),
+            "{method}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(
+            image::image_dimensions(&png).unwrap(),
+            (128, 128),
+            "{method}"
+        );
     }
 }
 
@@ -144,7 +184,11 @@ fn png16_and_linear_are_accepted() {
         "--png16",
         "--linear",
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let img = image::open(&png).unwrap();
     assert_eq!(img.color(), image::ColorType::Rgba16);
 }
@@ -211,7 +255,12 @@ fn bad_input_is_one_error_line_and_status_1() {
 fn usage_errors_exit_with_2() {
     assert_eq!(prefilter(&[]).status.code(), Some(2));
     assert_eq!(prefilter(&["render"]).status.code(), Some(2));
-    assert_eq!(prefilter(&["render", "x.svg", "-o", "y.png", "--bogus"]).status.code(), Some(2));
+    assert_eq!(
+        prefilter(&["render", "x.svg", "-o", "y.png", "--bogus"])
+            .status
+            .code(),
+        Some(2)
+    );
 }
 
 #[test]

@@ -28,7 +28,11 @@ fn resvg_suite_matches_reference_pngs() {
         return;
     };
     let files = common::svg_files(&dir);
-    assert!(files.len() >= 150, "expected 150 resvg tests, found {}", files.len());
+    assert!(
+        files.len() >= 150,
+        "expected 150 resvg tests, found {}",
+        files.len()
+    );
     let mut engine = ExactEngine::new();
     let mut failures = Vec::new();
     let mut worst = (0.0f64, String::new());
@@ -56,9 +60,9 @@ fn resvg_suite_matches_reference_pngs() {
         let known = KNOWN_DIFFERENCES.iter().find(|k| k.0 == name);
         match (share > MAX_SHARE_OFF, known) {
             (true, None) => failures.push(format!("{name}: {:.3}% of pixels off", share * 100.0)),
-            (false, Some((_, why))) => {
-                failures.push(format!("{name}: listed as a known difference ({why}) but passes"))
-            }
+            (false, Some((_, why))) => failures.push(format!(
+                "{name}: listed as a known difference ({why}) but passes"
+            )),
             _ => {}
         }
     }
@@ -68,5 +72,10 @@ fn resvg_suite_matches_reference_pngs() {
         worst.0 * 100.0,
         worst.1
     );
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} failures:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }

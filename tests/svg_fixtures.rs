@@ -13,8 +13,12 @@ fn render(name: &str) -> (Image, String) {
     let text = std::fs::read_to_string(&path).unwrap();
     let doc = prefilter::svg::parse(&text).unwrap();
     assert!(doc.unsupported.is_empty(), "{name}: {:?}", doc.unsupported);
-    let image = render_with_engine(&doc.scene, &mut ExactEngine::new(), &RenderOptions::default())
-        .unwrap();
+    let image = render_with_engine(
+        &doc.scene,
+        &mut ExactEngine::new(),
+        &RenderOptions::default(),
+    )
+    .unwrap();
     (image, text)
 }
 
@@ -51,8 +55,18 @@ fn shapes_cover_their_areas() {
 #[test]
 fn fill_rules_give_union_and_symmetric_difference() {
     let (img, _) = render("fill-rules.svg");
-    assert_close(alpha_sum_columns(&img, 0, 100), 3200.0 - 20.25 * 20.25, 1e-9, "nonzero");
-    assert_close(alpha_sum_columns(&img, 100, 200), 3200.0 - 2.0 * 20.25 * 20.25, 1e-9, "even-odd");
+    assert_close(
+        alpha_sum_columns(&img, 0, 100),
+        3200.0 - 20.25 * 20.25,
+        1e-9,
+        "nonzero",
+    );
+    assert_close(
+        alpha_sum_columns(&img, 100, 200),
+        3200.0 - 2.0 * 20.25 * 20.25,
+        1e-9,
+        "even-odd",
+    );
     // Inside the overlap: covered under nonzero, a hole under even-odd.
     assert!((img.pixel(40, 40)[3] - 1.0).abs() < 1e-6);
     assert!(img.pixel(140, 40)[3].abs() < 1e-6);
@@ -64,9 +78,17 @@ fn sub_pixel_overlaps_are_exact() {
     // Ten 0.5 px stripes at 0.1 px offsets: their union spans x ∈ [10, 11.4].
     for y in 2..18 {
         assert!((img.pixel(10, y)[3] - 1.0).abs() < 1e-6, "row {y}");
-        assert!((img.pixel(11, y)[3] - 0.4).abs() < 1e-6, "row {y}: {}", img.pixel(11, y)[3]);
+        assert!(
+            (img.pixel(11, y)[3] - 0.4).abs() < 1e-6,
+            "row {y}: {}",
+            img.pixel(11, y)[3]
+        );
         // Windings +1 on [20.2, 20.5] and -1 on [20.5, 20.8]: mean 0, coverage 0.6.
-        assert!((img.pixel(20, y)[3] - 0.6).abs() < 1e-6, "row {y}: {}", img.pixel(20, y)[3]);
+        assert!(
+            (img.pixel(20, y)[3] - 0.6).abs() < 1e-6,
+            "row {y}: {}",
+            img.pixel(20, y)[3]
+        );
     }
     assert_close(alpha_sum(&img), 16.0 * 1.4 + 16.0 * 0.6, 1e-6, "overlaps");
 }
@@ -105,7 +127,14 @@ fn fixtures_agree_with_resvg() {
             prefilter::reference::render_resvg(&text, &doc.scene, &RenderOptions::default())
                 .unwrap();
         let share = common::share_of_pixels_off(&img.data, &theirs.data, 64.0 / 255.0);
-        eprintln!("{name}: {:.3}% of pixels off by more than 64/255", share * 100.0);
-        assert!(share <= 0.005, "{name}: {:.3}% of pixels off", share * 100.0);
+        eprintln!(
+            "{name}: {:.3}% of pixels off by more than 64/255",
+            share * 100.0
+        );
+        assert!(
+            share <= 0.005,
+            "{name}: {:.3}% of pixels off",
+            share * 100.0
+        );
     }
 }

@@ -56,8 +56,17 @@ impl CoverageEngine for PointEngine {
                 let x1 = (self.crossings[i + 1].0 - 0.5).ceil().clamp(0.0, width) as u32;
                 match x1.saturating_sub(x0) {
                     0 => {}
-                    1 => out.cells.push(Cell { x: x0, y, value: 1.0 }),
-                    _ => out.spans.push(Span { x0, x1, y, value: 1.0 }),
+                    1 => out.cells.push(Cell {
+                        x: x0,
+                        y,
+                        value: 1.0,
+                    }),
+                    _ => out.spans.push(Span {
+                        x0,
+                        x1,
+                        y,
+                        value: 1.0,
+                    }),
                 }
             }
         }

@@ -72,7 +72,15 @@ impl Path {
     }
 
     /// Cubic Bézier to `(x, y)` with control points `(c1x, c1y)`, `(c2x, c2y)`.
-    pub fn cubic_to(&mut self, c1x: f64, c1y: f64, c2x: f64, c2y: f64, x: f64, y: f64) -> &mut Self {
+    pub fn cubic_to(
+        &mut self,
+        c1x: f64,
+        c1y: f64,
+        c2x: f64,
+        c2y: f64,
+        x: f64,
+        y: f64,
+    ) -> &mut Self {
         self.push(PathEl::CubicTo(
             DVec2::new(c1x, c1y),
             DVec2::new(c2x, c2y),
@@ -138,7 +146,11 @@ impl Path {
             let t0 = DVec2::new(-u0.y, u0.x);
             let t1 = DVec2::new(-u1.y, u1.x);
             let end = if i + 1 == ARCS { at(0.0) } else { u1 };
-            p.push(PathEl::CubicTo(map(u0 + k * t0), map(u1 - k * t1), map(end)));
+            p.push(PathEl::CubicTo(
+                map(u0 + k * t0),
+                map(u1 - k * t1),
+                map(end),
+            ));
         }
         p.close();
         p

@@ -13,7 +13,7 @@ use kurbo::{BezPath, Cap, Join, PathEl as K, Point, Stroke, StrokeOpts};
 /// The fill outline of `path` stroked with `style`, in the same space as `path`, accurate to
 /// `tolerance` in that space. A stroke of zero or negative width has an empty outline.
 pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path {
-    if !(style.width > 0.0) || !style.width.is_finite() {
+    if style.width <= 0.0 || !style.width.is_finite() {
         return Path::new();
     }
     let kp = |p: DVec2| Point::new(p.x, p.y);

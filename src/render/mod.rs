@@ -111,7 +111,9 @@ pub fn canvas_size(scene: &Scene, options: &RenderOptions) -> Result<(u32, u32, 
         "{dw} × {dh} pixels is over the limit of {MAX_CANVAS_SIDE} per side and \
          {MAX_CANVAS_PIXELS} in all"
     );
-    if !(dw <= MAX_CANVAS_SIDE as f64 && dh <= MAX_CANVAS_SIDE as f64) || dw * dh > MAX_CANVAS_PIXELS as f64 {
+    if !(dw <= MAX_CANVAS_SIDE as f64 && dh <= MAX_CANVAS_SIDE as f64)
+        || dw * dh > MAX_CANVAS_PIXELS as f64
+    {
         return Err(Error::Canvas(limit));
     }
     let (dw, dh) = (dw.max(1.0) as u32, dh.max(1.0) as u32);
@@ -166,7 +168,12 @@ impl<'a> Worker<'a> {
     /// Outline, flatten, clip and rasterise one item into `out`.
     fn coverage(&mut self, shape: &Shape, transform: DAffine2, out: &mut Coverage) {
         let outline = device_outline(shape, transform, self.tolerance);
-        outline_edges(&outline.path, self.tolerance, &mut self.lines, &mut self.edges);
+        outline_edges(
+            &outline.path,
+            self.tolerance,
+            &mut self.lines,
+            &mut self.edges,
+        );
         let region = FillRegion {
             edges: &self.edges,
             rule: outline.rule,
@@ -236,14 +243,16 @@ pub fn render_parallel(
     // Each batch's coverage goes into buffers reused two batches later.
     let rasterise = |batch: &[Command<'_>], out: &mut Vec<Coverage>| {
         out.resize_with(batch.len(), Coverage::default);
-        out.par_iter_mut().zip(batch).for_each(|(coverage, command)| {
-            coverage.clear();
-            if let Command::Draw { shape, transform } = *command {
-                let i = rayon::current_thread_index().unwrap_or(0) % workers.len();
-                let mut worker = workers[i].lock().unwrap_or_else(|e| e.into_inner());
-                worker.coverage(shape, transform, coverage);
-            }
-        });
+        out.par_iter_mut()
+            .zip(batch)
+            .for_each(|(coverage, command)| {
+                coverage.clear();
+                if let Command::Draw { shape, transform } = *command {
+                    let i = rayon::current_thread_index().unwrap_or(0) % workers.len();
+                    let mut worker = workers[i].lock().unwrap_or_else(|e| e.into_inner());
+                    worker.coverage(shape, transform, coverage);
+                }
+            });
     };
     let composite = |compositor: &mut Compositor, batch: &[Command<'_>], coverages: &[Coverage]| {
         for (command, coverage) in batch.iter().zip(coverages) {

@@ -27,8 +27,8 @@
 //! Cost: proportional to the pieces (pixels the edges touch) plus the spans; rows the region
 //! does not reach are never visited.
 
-mod resolve;
 mod chains;
+mod resolve;
 
 use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
 use crate::edges::Line;
@@ -312,7 +312,8 @@ impl Walk<'_> {
             return;
         }
         let x = col as u32;
-        let joins = a == self.last_end && matches!(self.current, Some((r, v)) if r == row && v.x == x);
+        let joins =
+            a == self.last_end && matches!(self.current, Some((r, v)) if r == row && v.x == x);
         if self.contour_start.is_none() {
             self.contour_start = Some((self.pieces.len() as u32, a, row, x));
         }

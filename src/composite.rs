@@ -141,15 +141,25 @@ impl Compositor {
                 &mut layer[c.y as usize * w + c.x as usize],
                 paint.map(|v| v * c.value),
             );
-            dirty.add(c.x, c.x + 1, c.y);
         }
         for s in &coverage.spans {
             let src = paint.map(|v| v * s.value);
-            let row = s.y as usize * w;
-            for d in &mut layer[row + s.x0 as usize..row + s.x1 as usize] {
-                over(d, src);
+            let row = &mut layer[s.y as usize * w..][s.x0 as usize..s.x1 as usize];
+            if src[3] >= 1.0 {
+                // Opaque: source-over is a copy.
+                row.fill(src);
+            } else {
+                row.iter_mut().for_each(|d| over(d, src));
             }
-            dirty.add(s.x0, s.x1, s.y);
+        }
+        // Group layers composite only what was drawn; the base layer needs no bounds.
+        if self.depth > 0 {
+            for c in &coverage.cells {
+                dirty.add(c.x, c.x + 1, c.y);
+            }
+            for s in &coverage.spans {
+                dirty.add(s.x0, s.x1, s.y);
+            }
         }
     }
 

@@ -220,7 +220,7 @@ impl Rasterizer {
         if !(scale > 0.0 && scale.is_finite()) {
             return;
         }
-        let outline = stroke_outline(path, style, 0.25 * self.tolerance / scale);
+        let outline = stroke_outline(path, style, 0.5 * self.tolerance / scale);
         let device = outline.transformed(&transform);
         self.fill_device(target, &device, color, FillRule::NonZero, transform);
     }

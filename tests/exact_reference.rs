@@ -113,7 +113,7 @@ fn references_agree_on_random_paths() {
                         format!("{} pixel {i} of {contours:?}", rule_name(rule))
                     });
                     prop_assert!(
-                        d <= 1e-9,
+                        d <= F64_SLACK,
                         "{}: pixel ({}, {}): i_overlay reference {x}, slab reference {y}",
                         rule_name(rule),
                         i % W,
@@ -170,6 +170,17 @@ fn exact_matches_references_on_random_paths() {
     let (vs_overlay, vs_slabs, raw) = (Max::default(), Max::default(), Max::default());
     runner(128)
         .run(&paths(-3.0, 15.0), |contours| {
+            // Even-odd keeps a subset of what nonzero keeps (odd windings are non-zero).
+            let (nz, eo) = (
+                exact(&contours, FillRule::NonZero, W, W),
+                exact(&contours, FillRule::EvenOdd, W, W),
+            );
+            for (i, (&a, &b)) in nz.iter().zip(&eo).enumerate() {
+                prop_assert!(
+                    b <= a + storage_slack(a) + storage_slack(b) + F64_SLACK,
+                    "pixel {i}: even-odd {b} > nonzero {a}"
+                );
+            }
             for rule in RULES {
                 let got = exact(&contours, rule, W, W);
                 check_unit_interval(&got)?;
@@ -194,13 +205,31 @@ fn exact_matches_references_on_random_paths() {
     );
 }
 
-/// Minimal reproduction of a resolve bug: a horizontal edge that crosses the left side of a
-/// pixel that needs the exact resolve is not seen as a change of winding along that side.
-/// The thin rectangle's top and bottom edges both pass through pixels 1 and 2 (two visits
-/// each, so they go to the resolve), whose winding carried in is then taken as the
-/// rounded mean −0.6 → −1 along the whole left side: coverage 1 instead of 0.6.
+/// Regression (found by this campaign, fixed in 5e89836): a horizontal edge that crosses
+/// the left side of a pixel needing the exact resolve was not seen as a change of the
+/// winding along that side; the winding carried in was then the rounded mean everywhere.
+/// Here the rectangle's top and bottom edges cross into pixel 2, where a speck makes a third
+/// chain: the rounded mean −0.6 → −1 filled the whole pixel (1.0 instead of 0.6 + speck).
+/// The rectangle alone went wrong the same way before two-chain pixels got a fast path.
 #[test]
-fn thin_rect_in_one_row_resolves_to_its_height() {
+fn horizontal_edges_crossing_into_a_resolved_pixel() {
+    let mut path = Path::rect(0.5, 0.2, 3.0, 0.6);
+    path.move_to(2.2, 0.85)
+        .line_to(2.6, 0.85)
+        .line_to(2.4, 0.95)
+        .close();
+    let speck = 0.5 * 0.4 * 0.1;
+    let want = [0.3, 0.6, 0.6 + speck, 0.3, 0.0];
+    for rule in RULES {
+        let cov = exact_path(&path, rule, 5, 1, 1e-3);
+        for (x, (&g, &t)) in cov.iter().zip(&want).enumerate() {
+            assert!(
+                (g - t).abs() <= storage_slack(t) + F64_SLACK,
+                "{}: pixel ({x}, 0) = {g}, expected {t}; all: {cov:?}",
+                rule_name(rule)
+            );
+        }
+    }
     let cov = exact_path(
         &Path::rect(0.5, 0.2, 3.0, 0.6),
         FillRule::NonZero,
@@ -208,13 +237,7 @@ fn thin_rect_in_one_row_resolves_to_its_height() {
         1,
         1e-3,
     );
-    let want = [0.3, 0.6, 0.6, 0.3, 0.0];
-    for (x, (&g, &t)) in cov.iter().zip(&want).enumerate() {
-        assert!(
-            (g - t).abs() <= storage_slack(t) + F64_SLACK,
-            "pixel ({x}, 0) = {g}, expected {t}; all: {cov:?}"
-        );
-    }
+    assert_close(&cov, &[0.3, 0.6, 0.6, 0.3, 0.0], 5, "thin rectangle alone");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -303,8 +326,9 @@ fn halves_split_by_a_chord_add_up_to_the_whole() {
             let poly = convex(cx, cy, rx, ry, &angles);
             let n = poly.len();
             prop_assume!(n >= 3);
-            let (i, j) = (ei.index(n), ej.index(n));
-            prop_assume!(i != j);
+            // Two different edges.
+            let i = ei.index(n);
+            let j = (i + 1 + ej.index(n - 1)) % n;
             // Chord from a point on edge i to a point on edge j (end points allowed).
             let on_edge = |k: usize, u: f64| -> Pt {
                 let (a, b) = (poly[k], poly[(k + 1) % n]);
@@ -686,7 +710,7 @@ fn many_random_contours_crossing_one_pixel() {
                 let d = check_close(&got, &want, 3, F64_SLACK, rule_name(rule))?;
                 worst.see(d, String::new);
                 let over = coverage_overlay(&contours, rule.into(), 3, 3);
-                check_close(&got, &over, 3, 1e-9, rule_name(rule))?;
+                check_close(&got, &over, 3, F64_SLACK, rule_name(rule))?;
             }
             Ok(())
         })
@@ -699,10 +723,11 @@ fn many_random_contours_crossing_one_pixel() {
 
 #[test]
 fn specks_add_exactly_their_area() {
-    // A triangle of area 1e-6 … 1e-2 px² anywhere on a 4 × 4 canvas, of either orientation.
+    // A triangle of area 1e-6 … 1e-2 px² (at most 0.45 px from its centre, so it stays on
+    // the 4 × 4 canvas), inside one pixel or across pixel sides, of either orientation.
     let strategy = (
-        0.2..3.8f64,
-        0.2..3.8f64,
+        0.5..3.5f64,
+        0.5..3.5f64,
         -6.0..-2.0f64,
         prop::collection::vec(0.0..std::f64::consts::TAU, 3),
         any::<bool>(),

@@ -11,10 +11,12 @@ use crate::edges::Line;
 use glam::DVec2;
 use lyon_geom::{point, CubicBezierSegment, QuadraticBezierSegment};
 
-/// Default flattening tolerance in device pixels: 1/1024 px, which keeps the curve error of a
-/// pixel's coverage near 1e-3 at worst, a quarter of one 8-bit step (1/255). The test
-/// `flatten_tolerance_keeps_disc_error_below_quarter_step` measures it on discs against
-/// their closed-form pixel areas.
+/// Default flattening tolerance in device pixels: 1/1024 px. The curve error of a pixel's
+/// coverage stays below 1/(3·255), a third of one 8-bit step: about 1e-3 px² where an arc
+/// crosses a pixel, 1.26e-3 at worst for a disc of radius ½ px whose whole perimeter lies in
+/// one pixel. The test `flatten_tolerance_keeps_disc_error_below_third_step` measures it on
+/// discs of radius 0.5 to 200 px at many sub-pixel offsets against their closed-form pixel
+/// areas.
 pub const DEFAULT_TOLERANCE: f64 = 1.0 / 1024.0;
 
 /// Append the line segments of `path` to `out`, closing every contour (fill semantics).

@@ -66,7 +66,7 @@ pub struct Outline {
 }
 
 /// The device-space outline of `shape` under `transform`. Strokes are outlined in user space
-/// (so the pen follows the transform, as SVG requires) to a quarter of `tolerance` device
+/// (so the pen follows the transform, as SVG requires) to half of `tolerance` device
 /// pixels, and filled with the nonzero rule.
 pub fn device_outline(shape: &Shape, transform: DAffine2, tolerance: f64) -> Outline {
     let (path, rule) = match &shape.style {
@@ -74,7 +74,7 @@ pub fn device_outline(shape: &Shape, transform: DAffine2, tolerance: f64) -> Out
         Style::Stroke(style) => {
             let m = transform.matrix2;
             let max_scale = m.x_axis.length().max(m.y_axis.length());
-            let outline = stroke_outline(&shape.path, style, 0.25 * tolerance / max_scale);
+            let outline = stroke_outline(&shape.path, style, 0.5 * tolerance / max_scale);
             (outline.transformed(&transform), FillRule::NonZero)
         }
     };

@@ -66,10 +66,16 @@ pub fn storage_slack(v: f64) -> f64 {
     }
 }
 
-/// A property-test runner with `cases` cases that writes no regression files.
+/// A property-test runner with `cases` cases (or `PROPTEST_CASES` when set, for deeper
+/// runs) that writes no regression files.
 pub fn runner(cases: u32) -> TestRunner {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(cases);
     TestRunner::new(Config {
         cases,
+        max_global_rejects: 4 * cases.max(256),
         failure_persistence: None,
         ..Config::default()
     })

@@ -233,15 +233,11 @@ impl Walk<'_> {
             self.close_contour();
         }
         if p0.y == p1.y {
-            self.row(p0, p1, p0.y.floor() as i64);
+            self.row(p0, p1, floor(p0.y));
             return;
         }
         let down = p1.y > p0.y;
-        let mut row = if down {
-            p0.y.floor()
-        } else {
-            p0.y.ceil() - 1.0
-        } as i64;
+        let mut row = if down { floor(p0.y) } else { ceil(p0.y) - 1 };
         let mut a = p0;
         loop {
             let boundary = if down { row + 1 } else { row } as f64;
@@ -272,11 +268,7 @@ impl Walk<'_> {
         }
         let row = row as u32;
         let dx = b.x - a.x;
-        let mut col = if dx < 0.0 {
-            a.x.ceil() - 1.0
-        } else {
-            a.x.floor()
-        } as i64;
+        let mut col = if dx < 0.0 { ceil(a.x) - 1 } else { floor(a.x) };
         let mut start = a;
         loop {
             let boundary = if dx > 0.0 { col + 1 } else { col } as f64;
@@ -382,6 +374,19 @@ impl Walk<'_> {
             self.rows[(row - self.first_row) as usize].push(visit);
         }
     }
+}
+
+/// `⌊v⌋` for `v ≥ 0` (every clipped coordinate), without a libm call.
+#[inline(always)]
+fn floor(v: f64) -> i64 {
+    v as i64
+}
+
+/// `⌈v⌉` for `v ≥ 0`.
+#[inline(always)]
+fn ceil(v: f64) -> i64 {
+    let t = v as i64;
+    t + ((t as f64) < v) as i64
 }
 
 /// `x` where the segment `p0 → p1` (not horizontal) crosses height `y`, clamped to its span.

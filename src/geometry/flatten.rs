@@ -9,7 +9,7 @@
 use super::{Path, PathEl};
 use crate::edges::Line;
 use glam::DVec2;
-use lyon_geom::{point, CubicBezierSegment, QuadraticBezierSegment};
+use lyon_geom::{point, CubicBezierSegment, LineSegment, QuadraticBezierSegment};
 
 /// Default flattening tolerance in device pixels: 1/1024 px. The curve error of a pixel's
 /// coverage stays below 1/(3·255), a third of one 8-bit step: about 1e-3 px² where an arc
@@ -53,14 +53,9 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut Vec<Line>) {
                     ctrl: pt(c),
                     to: pt(p),
                 };
-                let mut last = current;
-                seg.for_each_flattened(tolerance, &mut |l| {
-                    let b = DVec2::new(l.to.x, l.to.y);
-                    push(out, last, b);
-                    last = b;
+                polyline(out, current, p, |mut f| {
+                    seg.for_each_flattened(tolerance, &mut f)
                 });
-                // Land exactly on the end point so the next piece joins without a gap.
-                push(out, last, p);
                 current = p;
                 open = true;
             }
@@ -71,13 +66,9 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut Vec<Line>) {
                     ctrl2: pt(c2),
                     to: pt(p),
                 };
-                let mut last = current;
-                seg.for_each_flattened(tolerance, &mut |l| {
-                    let b = DVec2::new(l.to.x, l.to.y);
-                    push(out, last, b);
-                    last = b;
+                polyline(out, current, p, |mut f| {
+                    seg.for_each_flattened(tolerance, &mut f)
                 });
-                push(out, last, p);
                 current = p;
                 open = true;
             }
@@ -92,5 +83,26 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut Vec<Line>) {
     }
     if open {
         push(out, current, start);
+    }
+}
+
+/// Append the chords a lyon_geom flattener yields, from `from` and landing exactly on `to` so
+/// the next element joins without a gap.
+fn polyline(
+    out: &mut Vec<Line>,
+    from: DVec2,
+    to: DVec2,
+    flatten: impl FnOnce(&mut dyn FnMut(&LineSegment<f64>)),
+) {
+    let mut last = from;
+    flatten(&mut |l| {
+        let b = DVec2::new(l.to.x, l.to.y);
+        if b != last {
+            out.push(Line { p0: last, p1: b });
+        }
+        last = b;
+    });
+    if to != last {
+        out.push(Line { p0: last, p1: to });
     }
 }

@@ -3,9 +3,9 @@
 //! lyon_geom subdivides each curve so that the polyline stays within `tolerance` of the curve
 //! (its parabola-approximation scheme after Raph Levien's "flattening quadratic Béziers").
 //! Between a chord and its arc lies a sliver of area about ⅔·d·ℓ for deviation d over
-//! length ℓ, so within one pixel (ℓ ≤ √2 px) a deviation d changes coverage by at most
-//! about 0.94·d.
-
+//! length ℓ, so a pixel's coverage changes by about ⅔·d per pixel of arc inside it: ≈ 0.94·d
+//! where an arc crosses a pixel (ℓ ≤ √2), up to ≈ 2.1·d for a disc of radius ½ px whose whole
+//! perimeter (π px) lies in one pixel.
 use super::{Path, PathEl};
 use crate::edges::Line;
 use glam::DVec2;

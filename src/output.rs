@@ -37,6 +37,7 @@ impl Format {
 }
 
 /// Straight-alpha channel values from a premultiplied pixel, each in [0, 1].
+#[cfg_attr(not(feature = "png"), allow(dead_code))]
 fn unpremultiply(p: [f32; 4]) -> [f32; 4] {
     let a = p[3].clamp(0.0, 1.0);
     if a <= 0.0 {

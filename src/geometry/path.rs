@@ -105,55 +105,57 @@ impl Path {
     }
 
     /// A rectangle with elliptical corners of radii `rx`, `ry` (clamped to half the sides,
-    /// as SVG does). Corners are quarter ellipses drawn as cubics (error below 3e-4 of the
-    /// radius, the usual 4/3·(√2−1) construction).
+    /// as SVG does), clockwise in y-down coordinates. Each corner is a quarter ellipse of four
+    /// cubic arcs (radial error below 1e-7 of the radius, as [`Path::ellipse`]).
     pub fn rounded_rect(x: f64, y: f64, w: f64, h: f64, rx: f64, ry: f64) -> Self {
         let rx = rx.clamp(0.0, w / 2.0);
         let ry = ry.clamp(0.0, h / 2.0);
         if rx == 0.0 || ry == 0.0 {
             return Self::rect(x, y, w, h);
         }
-        let k = KAPPA;
         let (r, b) = (x + w, y + h);
+        let quarter = std::f64::consts::FRAC_PI_2;
         let mut p = Path::new();
-        p.move_to(x + rx, y)
-            .line_to(r - rx, y)
-            .cubic_to(r - rx + k * rx, y, r, y + ry - k * ry, r, y + ry)
-            .line_to(r, b - ry)
-            .cubic_to(r, b - ry + k * ry, r - rx + k * rx, b, r - rx, b)
-            .line_to(x + rx, b)
-            .cubic_to(x + rx - k * rx, b, x, b - ry + k * ry, x, b - ry)
-            .line_to(x, y + ry)
-            .cubic_to(x, y + ry - k * ry, x + rx - k * rx, y, x + rx, y)
-            .close();
+        p.move_to(x + rx, y).line_to(r - rx, y);
+        p.elliptic_arc(DVec2::new(r - rx, y + ry), rx, ry, -quarter, 4);
+        p.line_to(r, b - ry);
+        p.elliptic_arc(DVec2::new(r - rx, b - ry), rx, ry, 0.0, 4);
+        p.line_to(x + rx, b);
+        p.elliptic_arc(DVec2::new(x + rx, b - ry), rx, ry, quarter, 4);
+        p.line_to(x, y + ry);
+        p.elliptic_arc(DVec2::new(x + rx, y + ry), rx, ry, 2.0 * quarter, 4);
+        p.close();
         p
     }
 
     /// An ellipse centred at `(cx, cy)`, clockwise in y-down coordinates, as 16 cubic arcs of
-    /// 22.5° each (control distance 4/3·tan(θ/4)); the radial error is below 1e-7 of the
-    /// radius, far below any flattening tolerance in use.
+    /// 22.5° each; the radial error is below 1e-7 of the radius, far below any flattening
+    /// tolerance in use.
     pub fn ellipse(cx: f64, cy: f64, rx: f64, ry: f64) -> Self {
-        const ARCS: usize = 16;
-        let step = std::f64::consts::TAU / ARCS as f64;
-        let k = 4.0 / 3.0 * (step / 4.0).tan();
-        let at = |a: f64| DVec2::new(a.cos(), a.sin());
-        let map = |u: DVec2| DVec2::new(cx + rx * u.x, cy + ry * u.y);
         let mut p = Path::new();
-        p.push(PathEl::MoveTo(map(at(0.0))));
-        for i in 0..ARCS {
-            let (a0, a1) = (i as f64 * step, (i + 1) as f64 * step);
-            let (u0, u1) = (at(a0), at(a1));
-            let t0 = DVec2::new(-u0.y, u0.x);
-            let t1 = DVec2::new(-u1.y, u1.x);
-            let end = if i + 1 == ARCS { at(0.0) } else { u1 };
-            p.push(PathEl::CubicTo(
-                map(u0 + k * t0),
-                map(u1 - k * t1),
-                map(end),
-            ));
-        }
+        p.move_to(cx + rx, cy);
+        p.elliptic_arc(DVec2::new(cx, cy), rx, ry, 0.0, 16);
         p.close();
         p
+    }
+
+    /// Append `arcs` cubic arcs of 22.5° each along the axis-aligned ellipse about `center`,
+    /// from angle `start` (radians, y down) onwards; the current point must be at `start`.
+    /// Each arc uses the control distance 4/3·tan(θ/4).
+    fn elliptic_arc(&mut self, center: DVec2, rx: f64, ry: f64, start: f64, arcs: usize) {
+        let step = std::f64::consts::FRAC_PI_8;
+        let k = 4.0 / 3.0 * (step / 4.0).tan();
+        let at = |a: f64| DVec2::new(a.cos(), a.sin());
+        let map = |u: DVec2| center + DVec2::new(rx * u.x, ry * u.y);
+        for i in 0..arcs {
+            let (u0, u1) = (
+                at(start + i as f64 * step),
+                at(start + (i + 1) as f64 * step),
+            );
+            let t0 = DVec2::new(-u0.y, u0.x);
+            let t1 = DVec2::new(-u1.y, u1.x);
+            self.push(PathEl::CubicTo(map(u0 + k * t0), map(u1 - k * t1), map(u1)));
+        }
     }
 
     /// A circle: see [`Path::ellipse`].
@@ -204,6 +206,3 @@ impl Path {
         Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
     }
 }
-
-/// Control-point distance for a quarter circle as one cubic: 4/3·(√2 − 1).
-const KAPPA: f64 = 0.552_284_749_830_793_4;

@@ -45,15 +45,18 @@ impl CoverageEngine for PointEngine {
                 }
             }
             self.crossings.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+            // Parts right of the canvas were clipped away, so the winding after the last
+            // crossing holds up to the canvas edge.
             let mut winding = 0;
             for i in 0..self.crossings.len() {
                 winding += self.crossings[i].1;
-                if !region.rule.inside(winding) || i + 1 == self.crossings.len() {
+                if !region.rule.inside(winding) {
                     continue;
                 }
+                let next = self.crossings.get(i + 1).map_or(f64::INFINITY, |c| c.0);
                 // Pixel centres x + ½ in [x_i, x_{i+1}).
                 let x0 = (self.crossings[i].0 - 0.5).ceil().clamp(0.0, width) as u32;
-                let x1 = (self.crossings[i + 1].0 - 0.5).ceil().clamp(0.0, width) as u32;
+                let x1 = (next - 0.5).ceil().clamp(0.0, width) as u32;
                 match x1.saturating_sub(x0) {
                     0 => {}
                     1 => out.cells.push(Cell {

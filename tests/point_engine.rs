@@ -6,6 +6,19 @@ use prefilter::render::coverage_map;
 use prefilter::{FillRule, Path};
 use proptest::prelude::*;
 
+/// Whether `(x, y)` lies within 1e-9 px of an edge, where the sample's side is a tie.
+fn on_an_edge(contours: &[Vec<(f64, f64)>], x: f64, y: f64) -> bool {
+    contours.iter().any(|c| {
+        (0..c.len()).any(|i| {
+            let (a, b) = (c[i], c[(i + 1) % c.len()]);
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let t = (((x - a.0) * dx + (y - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            let (px, py) = (a.0 + t * dx - x, a.1 + t * dy - y);
+            px * px + py * py < 1e-18
+        })
+    })
+}
+
 /// Winding number of `(x, y)` with respect to closed polygons (y down, counting upward
 /// crossings of the ray to the right with the half-open rule).
 fn winding(contours: &[Vec<(f64, f64)>], x: f64, y: f64) -> i32 {
@@ -54,7 +67,11 @@ proptest! {
         let cov = coverage_map(&mut PointEngine::default(), &path, rule, w, h, 1e-3);
         for y in 0..h {
             for x in 0..w {
-                let inside = rule.inside(winding(&contours, x as f64 + 0.5, y as f64 + 0.5));
+                let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                if on_an_edge(&contours, cx, cy) {
+                    continue;
+                }
+                let inside = rule.inside(winding(&contours, cx, cy));
                 let want = if inside { 1.0 } else { 0.0 };
                 prop_assert_eq!(cov[(y * w + x) as usize], want, "pixel ({}, {})", x, y);
             }

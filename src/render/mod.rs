@@ -222,7 +222,7 @@ impl CoverageEngine for BorrowedEngine<'_> {
 }
 
 /// Draw items rasterised together before they are composited in order.
-const BATCH: usize = 48;
+const BATCH: usize = 256;
 
 /// Render `scene` with an engine per worker thread from `make_engine`. Items are rasterised
 /// in parallel, a batch at a time, while the previous batch is composited in paint order, so

@@ -48,6 +48,9 @@ pub struct Edges {
     width: u32,
     height: u32,
     lines: Vec<Line>,
+    /// The y extent of `lines`, kept as they are pushed.
+    y_min: f64,
+    y_max: f64,
 }
 
 impl Edges {
@@ -57,6 +60,8 @@ impl Edges {
             width,
             height,
             lines: Vec::new(),
+            y_min: f64::INFINITY,
+            y_max: f64::NEG_INFINITY,
         }
     }
 
@@ -65,6 +70,21 @@ impl Edges {
         self.width = width;
         self.height = height;
         self.lines.clear();
+        self.y_min = f64::INFINITY;
+        self.y_max = f64::NEG_INFINITY;
+    }
+
+    /// The smallest and largest y of any segment, or `None` when there are none.
+    pub fn y_range(&self) -> Option<(f64, f64)> {
+        (!self.lines.is_empty()).then_some((self.y_min, self.y_max))
+    }
+
+    /// Append a segment that lies inside the canvas.
+    #[inline]
+    fn keep(&mut self, line: Line) {
+        self.y_min = self.y_min.min(line.p0.y.min(line.p1.y));
+        self.y_max = self.y_max.max(line.p0.y.max(line.p1.y));
+        self.lines.push(line);
     }
 
     /// Canvas width in pixels.
@@ -90,13 +110,16 @@ impl Edges {
     /// Clip `line` to the canvas and append what is left. Non-finite segments are dropped.
     pub fn push(&mut self, line: Line) {
         let Line { p0, p1 } = line;
-        if p0 == p1 || !p0.is_finite() || !p1.is_finite() {
+        let (w, h) = (self.width as f64, self.height as f64);
+        // The common case: both ends on the canvas (which also means finite).
+        let inside = |p: DVec2| p.x >= 0.0 && p.x <= w && p.y >= 0.0 && p.y <= h;
+        if inside(p0) && inside(p1) {
+            if p0 != p1 && !(p0.y == h && p1.y == h) {
+                self.keep(line);
+            }
             return;
         }
-        let (w, h) = (self.width as f64, self.height as f64);
-        let inside = |p: DVec2| p.x >= 0.0 && p.x <= w && p.y >= 0.0 && p.y <= h;
-        if inside(p0) && inside(p1) && !(p0.y == h && p1.y == h) {
-            self.lines.push(line);
+        if !p0.is_finite() || !p1.is_finite() {
             return;
         }
         // Clip in y: keep [0, h].
@@ -160,11 +183,10 @@ impl Edges {
         if mid < 0.0 {
             // Left of the canvas: only its vertical extent matters.
             if a.y != b.y {
-                self.lines
-                    .push(Line::new(DVec2::new(0.0, a.y), DVec2::new(0.0, b.y)));
+                self.keep(Line::new(DVec2::new(0.0, a.y), DVec2::new(0.0, b.y)));
             }
             return;
         }
-        self.lines.push(Line::new(a, b));
+        self.keep(Line::new(a, b));
     }
 }

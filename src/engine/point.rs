@@ -1,7 +1,6 @@
 //! The aliased baseline: one sample at each pixel centre, inside by its winding number.
 
 use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
-use crate::edges::Line;
 
 /// One sample per pixel, at `(x + ½, y + ½)`.
 ///
@@ -23,7 +22,7 @@ impl CoverageEngine for PointEngine {
         out.clear();
         let edges = region.edges;
         let width = edges.width() as f64;
-        let Some((lo, hi)) = y_range(edges.lines()) else {
+        let Some((lo, hi)) = edges.y_range() else {
             return;
         };
         // Rows whose centre y + ½ lies in [lo, hi).
@@ -74,14 +73,4 @@ impl CoverageEngine for PointEngine {
             }
         }
     }
-}
-
-/// The y extent of a set of segments.
-pub(crate) fn y_range(lines: &[Line]) -> Option<(f64, f64)> {
-    let mut it = lines.iter();
-    let first = it.next()?;
-    let init = (first.p0.y.min(first.p1.y), first.p0.y.max(first.p1.y));
-    Some(it.fold(init, |(lo, hi), l| {
-        (lo.min(l.p0.y).min(l.p1.y), hi.max(l.p0.y).max(l.p1.y))
-    }))
 }

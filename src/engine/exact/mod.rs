@@ -81,7 +81,7 @@ impl CoverageEngine for ExactEngine {
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
         let edges = region.edges;
-        let Some((lo, hi)) = super::point::y_range(edges.lines()) else {
+        let Some((lo, hi)) = edges.y_range() else {
             return;
         };
         let first_row = (lo.floor().max(0.0) as u32).min(edges.height());

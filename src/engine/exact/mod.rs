@@ -60,6 +60,21 @@ struct Visit {
 }
 
 impl Visit {
+    /// Add the piece `p → q` (local coordinates): the accumulation of the module docs,
+    /// signed height and signed area to the right.
+    #[inline(always)]
+    fn add(&mut self, p: DVec2, q: DVec2, pieces: &mut Vec<[f64; 4]>) {
+        let cover = q.y - p.y;
+        self.cover += cover;
+        self.area += cover * (1.0 - 0.5 * (p.x + q.x));
+        self.dirs |= (q.y > p.y) as u8
+            | ((q.y < p.y) as u8) << 1
+            | ((q.x > p.x) as u8) << 2
+            | ((q.x < p.x) as u8) << 3;
+        pieces.push([p.x, p.y, q.x, q.y]);
+        self.end += 1;
+    }
+
     /// One chain that is monotone in y or in x cannot cross itself.
     fn is_monotone(&self) -> bool {
         self.dirs & 0b0011 != 0b0011 || self.dirs & 0b1100 != 0b1100
@@ -231,6 +246,18 @@ impl Walk<'_> {
         let (p0, p1) = (line.p0, line.p1);
         if p0 != self.last_end {
             self.close_contour();
+        } else if let Some((row, visit)) = self.current.as_mut() {
+            // Most segments are shorter than a pixel: one that stays in the pixel of the
+            // piece it continues extends that visit. (A piece along the pixel's bottom or
+            // right side may land here rather than in the next pixel; it changes neither
+            // the area nor the winding carried on.)
+            let origin = DVec2::new(visit.x as f64, *row as f64);
+            let q = p1 - origin;
+            if (0.0..=1.0).contains(&q.x) && (0.0..=1.0).contains(&q.y) {
+                visit.add(p0 - origin, q, self.pieces);
+                self.last_end = p1;
+                return;
+            }
         }
         if p0.y == p1.y {
             self.row(p0, p1, floor(p0.y));
@@ -326,20 +353,9 @@ impl Walk<'_> {
             ));
         }
         let origin = DVec2::new(col as f64, row as f64);
-        let (p, q) = (a - origin, b - origin);
-        let Some((_, visit)) = self.current.as_mut() else {
-            return;
-        };
-        // The accumulation of the module docs: signed height, and signed area to the right.
-        let cover = q.y - p.y;
-        visit.cover += cover;
-        visit.area += cover * (1.0 - 0.5 * (p.x + q.x));
-        visit.dirs |= (q.y > p.y) as u8
-            | ((q.y < p.y) as u8) << 1
-            | ((q.x > p.x) as u8) << 2
-            | ((q.x < p.x) as u8) << 3;
-        self.pieces.push([p.x, p.y, q.x, q.y]);
-        visit.end += 1;
+        if let Some((_, visit)) = self.current.as_mut() {
+            visit.add(a - origin, b - origin, self.pieces);
+        }
     }
 
     /// A closed contour that ends in the pixel where it started would leave two visits

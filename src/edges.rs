@@ -42,6 +42,24 @@ impl Line {
     }
 }
 
+/// Where flattening puts its segments.
+pub trait LineSink {
+    fn push_line(&mut self, line: Line);
+}
+
+impl LineSink for Vec<Line> {
+    fn push_line(&mut self, line: Line) {
+        self.push(line);
+    }
+}
+
+impl LineSink for Edges {
+    /// Clip and keep.
+    fn push_line(&mut self, line: Line) {
+        self.push(line);
+    }
+}
+
 /// The clipped edges of one fill region on a `width × height` canvas.
 #[derive(Clone, Debug, Default)]
 pub struct Edges {
@@ -82,8 +100,15 @@ impl Edges {
     /// Append a segment that lies inside the canvas.
     #[inline]
     fn keep(&mut self, line: Line) {
-        self.y_min = self.y_min.min(line.p0.y.min(line.p1.y));
-        self.y_max = self.y_max.max(line.p0.y.max(line.p1.y));
+        // Both ends are finite here: plain comparisons, no NaN handling.
+        for y in [line.p0.y, line.p1.y] {
+            if y < self.y_min {
+                self.y_min = y;
+            }
+            if y > self.y_max {
+                self.y_max = y;
+            }
+        }
         self.lines.push(line);
     }
 

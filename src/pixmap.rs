@@ -16,7 +16,7 @@
 //! assert_eq!(pixmap.pixel(0, 15), [0, 0, 0, 0]);
 //! ```
 
-use crate::edges::{Edges, Line};
+use crate::edges::Edges;
 use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion};
 use crate::geometry::{stroke_outline, Path, DEFAULT_TOLERANCE};
 use crate::render::{outline_edges, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
@@ -155,7 +155,6 @@ impl<'a> PixmapMut<'a> {
 pub struct Rasterizer {
     engine: Box<dyn CoverageEngine>,
     tolerance: f64,
-    lines: Vec<Line>,
     edges: Edges,
     coverage: Coverage,
 }
@@ -177,7 +176,6 @@ impl Rasterizer {
         Rasterizer {
             engine,
             tolerance: DEFAULT_TOLERANCE,
-            lines: Vec::new(),
             edges: Edges::default(),
             coverage: Coverage::default(),
         }
@@ -237,7 +235,7 @@ impl Rasterizer {
             return;
         }
         self.edges.reset(target.width, target.height);
-        outline_edges(device, self.tolerance, &mut self.lines, &mut self.edges);
+        outline_edges(device, self.tolerance, &mut self.edges);
         let region = FillRegion {
             edges: &self.edges,
             rule,

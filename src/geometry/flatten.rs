@@ -7,7 +7,7 @@
 //! where an arc crosses a pixel (ℓ ≤ √2), up to ≈ 2.1·d for a disc of radius ½ px whose whole
 //! perimeter (π px) lies in one pixel.
 use super::{Path, PathEl};
-use crate::edges::Line;
+use crate::edges::{Line, LineSink};
 use glam::DVec2;
 use lyon_geom::{point, CubicBezierSegment, LineSegment, QuadraticBezierSegment};
 
@@ -19,16 +19,17 @@ use lyon_geom::{point, CubicBezierSegment, LineSegment, QuadraticBezierSegment};
 /// areas.
 pub const DEFAULT_TOLERANCE: f64 = 1.0 / 1024.0;
 
-/// Append the line segments of `path` to `out`, closing every contour (fill semantics).
-/// Segments of zero length are kept out.
-pub fn flatten(path: &Path, tolerance: f64, out: &mut Vec<Line>) {
+/// Append the line segments of `path` to `out` (a `Vec<Line>`, or [`crate::edges::Edges`],
+/// which clips them as they come), closing every contour (fill semantics). Segments of zero
+/// length are kept out.
+pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
     let tolerance = tolerance.max(1e-9);
     let mut start = DVec2::ZERO;
     let mut current = DVec2::ZERO;
     let mut open = false;
-    let push = |out: &mut Vec<Line>, a: DVec2, b: DVec2| {
+    let push = |out: &mut _, a: DVec2, b: DVec2| {
         if a != b {
-            out.push(Line { p0: a, p1: b });
+            LineSink::push_line(out, Line { p0: a, p1: b });
         }
     };
     let pt = |p: DVec2| point(p.x, p.y);
@@ -89,7 +90,7 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut Vec<Line>) {
 /// Append the chords a lyon_geom flattener yields, from `from` and landing exactly on `to` so
 /// the next element joins without a gap.
 fn polyline(
-    out: &mut Vec<Line>,
+    out: &mut impl LineSink,
     from: DVec2,
     to: DVec2,
     flatten: impl FnOnce(&mut dyn FnMut(&LineSegment<f64>)),
@@ -98,11 +99,11 @@ fn polyline(
     flatten(&mut |l| {
         let b = DVec2::new(l.to.x, l.to.y);
         if b != last {
-            out.push(Line { p0: last, p1: b });
+            out.push_line(Line { p0: last, p1: b });
         }
         last = b;
     });
     if to != last {
-        out.push(Line { p0: last, p1: to });
+        out.push_line(Line { p0: last, p1: to });
     }
 }

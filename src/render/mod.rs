@@ -3,7 +3,7 @@
 //! composite).
 
 use crate::composite::{ColorSpace, Compositor, Image};
-use crate::edges::{Edges, Line};
+use crate::edges::Edges;
 use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion, PointEngine};
 use crate::geometry::{flatten, Path, DEFAULT_TOLERANCE};
 use crate::scene::{ElementKind, FillRule, Scene, Shape};
@@ -131,27 +131,16 @@ fn check_tolerance(t: f64) -> Result<()> {
     }
 }
 
-/// Flatten a device-space `outline` and clip it into `edges` (whose canvas size is kept);
-/// `lines` is scratch space.
-pub(crate) fn outline_edges(
-    outline: &Path,
-    tolerance: f64,
-    lines: &mut Vec<Line>,
-    edges: &mut Edges,
-) {
-    lines.clear();
-    flatten(outline, tolerance, lines);
+/// Flatten a device-space `outline` and clip it into `edges` (whose canvas size is kept).
+pub(crate) fn outline_edges(outline: &Path, tolerance: f64, edges: &mut Edges) {
     edges.reset(edges.width(), edges.height());
-    for &line in lines.iter() {
-        edges.push(line);
-    }
+    flatten(outline, tolerance, edges);
 }
 
 /// One engine with its scratch space: turns draw items into coverage.
 struct Worker<'a> {
     engine: Box<dyn CoverageEngine + 'a>,
     tolerance: f64,
-    lines: Vec<Line>,
     edges: Edges,
 }
 
@@ -160,7 +149,6 @@ impl<'a> Worker<'a> {
         Worker {
             engine,
             tolerance,
-            lines: Vec::new(),
             edges: Edges::new(width, height),
         }
     }
@@ -168,12 +156,7 @@ impl<'a> Worker<'a> {
     /// Outline, flatten, clip and rasterise one item into `out`.
     fn coverage(&mut self, shape: &Shape, transform: DAffine2, out: &mut Coverage) {
         let outline = device_outline(shape, transform, self.tolerance);
-        outline_edges(
-            &outline.path,
-            self.tolerance,
-            &mut self.lines,
-            &mut self.edges,
-        );
+        outline_edges(&outline.path, self.tolerance, &mut self.edges);
         let region = FillRegion {
             edges: &self.edges,
             rule: outline.rule,
@@ -305,7 +288,7 @@ pub fn coverage_map(
     tolerance: f64,
 ) -> Vec<f64> {
     let mut edges = Edges::new(width, height);
-    outline_edges(path, tolerance, &mut Vec::new(), &mut edges);
+    outline_edges(path, tolerance, &mut edges);
     let region = FillRegion {
         edges: &edges,
         rule,

@@ -108,8 +108,36 @@ fn side_across(p: [f64; 2], chain: &[Piece], along: usize, across: usize) -> Opt
 }
 
 /// Whether any piece of `a` touches or crosses any piece of `b` (collinear cases count).
+/// Chains whose bounding boxes are apart (the usual case: two sides of a stem) need no
+/// pairwise test.
 fn chains_meet(a: &[Piece], b: &[Piece]) -> bool {
+    let (ba, bb) = (bounds(a), bounds(b));
+    if ba[2] < bb[0] || bb[2] < ba[0] || ba[3] < bb[1] || bb[3] < ba[1] {
+        return false;
+    }
     a.iter().any(|p| b.iter().any(|q| segments_meet(p, q)))
+}
+
+/// `[x_min, y_min, x_max, y_max]` of a chain.
+fn bounds(chain: &[Piece]) -> [f64; 4] {
+    let mut r = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    for p in chain {
+        for (x, y) in [(p[0], p[1]), (p[2], p[3])] {
+            if x < r[0] {
+                r[0] = x;
+            }
+            if y < r[1] {
+                r[1] = y;
+            }
+            if x > r[2] {
+                r[2] = x;
+            }
+            if y > r[3] {
+                r[3] = y;
+            }
+        }
+    }
+    r
 }
 
 fn segments_meet(p: &Piece, q: &Piece) -> bool {

@@ -21,10 +21,29 @@
 
 use crate::scene::FillRule;
 
+/// A piece oriented top to bottom: `x` at its top `y0` and bottom `y1` (`y0 < y1`), and the
+/// winding step `dir` (+1 for a piece going down) of crossing it left to right.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    x0: f64,
+    y0: f64,
+    x1: f64,
+    y1: f64,
+    dir: i32,
+}
+
+impl Segment {
+    /// `x` at height `y` (within `y0..=y1`).
+    #[inline]
+    fn x_at(&self, y: f64) -> f64 {
+        self.x0 + (y - self.y0) / (self.y1 - self.y0) * (self.x1 - self.x0)
+    }
+}
+
 /// Scratch buffers for [`Resolver::coverage`].
 #[derive(Debug, Default)]
 pub(super) struct Resolver {
-    pieces: Vec<[f64; 4]>,
+    pieces: Vec<Segment>,
     jumps: Vec<(f64, i32)>,
     ys: Vec<f64>,
     active: Vec<(f64, i32)>,
@@ -42,82 +61,97 @@ impl Resolver {
         carry: f64,
         rule: FillRule,
     ) -> f64 {
-        self.pieces.clear();
-        self.jumps.clear();
-        self.ys.clear();
+        let Resolver {
+            pieces,
+            jumps,
+            ys,
+            active,
+            live,
+        } = self;
+        pieces.clear();
+        jumps.clear();
+        ys.clear();
         // Horizontal pieces change no winding.
-        self.pieces.extend(here.filter(|p| p[1] != p[3]).copied());
+        pieces.extend(here.filter(|p| p[1] != p[3]).map(|p| {
+            if p[1] < p[3] {
+                Segment {
+                    x0: p[0],
+                    y0: p[1],
+                    x1: p[2],
+                    y1: p[3],
+                    dir: 1,
+                }
+            } else {
+                Segment {
+                    x0: p[2],
+                    y0: p[3],
+                    x1: p[0],
+                    y1: p[1],
+                    dir: -1,
+                }
+            }
+        }));
         // Every piece of the left neighbour that reaches the shared side crosses the line
         // just left of this pixel, horizontal ones included.
         for p in left {
             if p[0] == 1.0 {
-                self.jumps.push((p[1], 1));
+                jumps.push((p[1], 1));
             }
             if p[2] == 1.0 {
-                self.jumps.push((p[3], -1));
+                jumps.push((p[3], -1));
             }
         }
         let k = (carry
-            - self
-                .jumps
+            - jumps
                 .iter()
                 .map(|&(t, j)| j as f64 * (1.0 - t))
                 .sum::<f64>())
         .round() as i32;
 
         // Slab boundaries: pixel sides, end points, jumps, crossings.
-        self.ys.extend([0.0, 1.0]);
-        self.ys.extend(self.jumps.iter().map(|j| j.0));
-        for (i, a) in self.pieces.iter().enumerate() {
-            self.ys.extend([a[1], a[3]]);
-            for b in &self.pieces[i + 1..] {
+        ys.extend([0.0, 1.0]);
+        ys.extend(jumps.iter().map(|j| j.0));
+        for (i, a) in pieces.iter().enumerate() {
+            ys.extend([a.y0, a.y1]);
+            for b in &pieces[i + 1..] {
                 if let Some(y) = crossing_y(a, b) {
-                    self.ys.push(y);
+                    ys.push(y);
                 }
             }
         }
-        self.ys.sort_unstable_by(f64::total_cmp);
-        self.ys.dedup();
+        ys.sort_unstable_by(f64::total_cmp);
+        ys.dedup();
 
         // Sweep the slabs top to bottom, pieces sorted by their top, jumps by height.
-        self.pieces
-            .sort_unstable_by(|a, b| a[1].min(a[3]).total_cmp(&b[1].min(b[3])));
-        self.jumps.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        pieces.sort_unstable_by(|a, b| a.y0.total_cmp(&b.y0));
+        jumps.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         let (mut next_piece, mut next_jump) = (0, 0);
         let mut winding_left = k;
-        let mut live: Vec<usize> = std::mem::take(&mut self.live);
         live.clear();
         let mut area = 0.0;
-        for slab in self.ys.windows(2) {
-            let (ya, yb) = (slab[0].max(0.0), slab[1].min(1.0));
+        for slab in ys.windows(2) {
+            let (ya, yb) = (slab[0], slab[1]);
             let h = yb - ya;
             if h <= 0.0 {
                 continue;
             }
             let mid = 0.5 * (ya + yb);
-            while next_jump < self.jumps.len() && self.jumps[next_jump].0 < mid {
-                winding_left += self.jumps[next_jump].1;
+            while next_jump < jumps.len() && jumps[next_jump].0 < mid {
+                winding_left += jumps[next_jump].1;
                 next_jump += 1;
             }
-            while next_piece < self.pieces.len() && {
-                let p = &self.pieces[next_piece];
-                p[1].min(p[3]) < mid
-            } {
+            while next_piece < pieces.len() && pieces[next_piece].y0 < mid {
                 live.push(next_piece);
                 next_piece += 1;
             }
-            let pieces = &self.pieces;
-            live.retain(|&i| pieces[i][1].max(pieces[i][3]) > mid);
-            self.active.clear();
-            self.active.extend(live.iter().map(|&i| {
-                let p = &pieces[i];
-                (x_at(p, mid), if p[3] > p[1] { 1 } else { -1 })
-            }));
-            self.active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            live.retain(|&i| pieces[i].y1 > mid);
+            active.clear();
+            active.extend(live.iter().map(|&i| (pieces[i].x_at(mid), pieces[i].dir)));
+            active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
             // Walk the gaps left to right; the winding steps by each piece's direction.
             let mut winding = winding_left;
             let mut x_prev = 0.0;
-            for &(x, dir) in &self.active {
+            for &(x, dir) in active.iter() {
                 if rule.inside(winding) {
                     area += h * (x - x_prev);
                 }
@@ -128,27 +162,19 @@ impl Resolver {
                 area += h * (1.0 - x_prev);
             }
         }
-        self.live = live;
         area.clamp(0.0, 1.0)
     }
 }
 
-/// `x` of piece `p` at height `y` (within its y range; `p` not horizontal).
-#[inline]
-fn x_at(p: &[f64; 4], y: f64) -> f64 {
-    let t = (y - p[1]) / (p[3] - p[1]);
-    p[0] + t * (p[2] - p[0])
-}
-
 /// The height where pieces `a` and `b` cross strictly inside their common y range.
-fn crossing_y(a: &[f64; 4], b: &[f64; 4]) -> Option<f64> {
-    let lo = a[1].min(a[3]).max(b[1].min(b[3]));
-    let hi = a[1].max(a[3]).min(b[1].max(b[3]));
+fn crossing_y(a: &Segment, b: &Segment) -> Option<f64> {
+    let lo = a.y0.max(b.y0);
+    let hi = a.y1.min(b.y1);
     if hi <= lo {
         return None;
     }
-    let f_lo = x_at(a, lo) - x_at(b, lo);
-    let f_hi = x_at(a, hi) - x_at(b, hi);
+    let f_lo = a.x_at(lo) - b.x_at(lo);
+    let f_hi = a.x_at(hi) - b.x_at(hi);
     if f_lo * f_hi >= 0.0 {
         return None;
     }

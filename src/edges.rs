@@ -45,6 +45,12 @@ impl Line {
 /// Where flattening puts its segments.
 pub trait LineSink {
     fn push_line(&mut self, line: Line);
+
+    /// The rectangle `(min, max)` the sink clips to, if any: curves entirely outside it
+    /// need not be flattened finely.
+    fn clip_rect(&self) -> Option<(DVec2, DVec2)> {
+        None
+    }
 }
 
 impl LineSink for Vec<Line> {
@@ -57,6 +63,13 @@ impl LineSink for Edges {
     /// Clip and keep.
     fn push_line(&mut self, line: Line) {
         self.push(line);
+    }
+
+    fn clip_rect(&self) -> Option<(DVec2, DVec2)> {
+        Some((
+            DVec2::ZERO,
+            DVec2::new(self.width as f64, self.height as f64),
+        ))
     }
 }
 

@@ -11,6 +11,8 @@ pub mod composite;
 pub mod edges;
 pub mod engine;
 pub mod error;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod geometry;
 pub mod output;
 pub mod pixmap;

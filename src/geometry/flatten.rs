@@ -32,7 +32,6 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
             LineSink::push_line(out, Line { p0: a, p1: b });
         }
     };
-    let pt = |p: DVec2| point(p.x, p.y);
     for el in path.elements() {
         match *el {
             PathEl::MoveTo(p) => {
@@ -49,27 +48,12 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
                 open = true;
             }
             PathEl::QuadTo(c, p) => {
-                let seg = QuadraticBezierSegment {
-                    from: pt(current),
-                    ctrl: pt(c),
-                    to: pt(p),
-                };
-                polyline(out, current, p, |mut f| {
-                    seg.for_each_flattened(tolerance, &mut f)
-                });
+                curve(out, &[current, c, p], tolerance, 0);
                 current = p;
                 open = true;
             }
             PathEl::CubicTo(c1, c2, p) => {
-                let seg = CubicBezierSegment {
-                    from: pt(current),
-                    ctrl1: pt(c1),
-                    ctrl2: pt(c2),
-                    to: pt(p),
-                };
-                polyline(out, current, p, |mut f| {
-                    seg.for_each_flattened(tolerance, &mut f)
-                });
+                curve(out, &[current, c1, c2, p], tolerance, 0);
                 current = p;
                 open = true;
             }
@@ -85,6 +69,77 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
     if open {
         push(out, current, start);
     }
+}
+
+/// Flatten one Bézier curve (3 or 4 control points). Where the sink clips to a canvas, parts
+/// of the curve whose control points all lie off the canvas become their chord (the loop of a
+/// curve and its chord then lies off the canvas too, so no pixel's winding changes), and a
+/// curve much larger than the canvas is split in halves first: work stays bounded by the
+/// canvas, not by the curve (a control point at 1e16 px would otherwise ask for 1e9 chords).
+fn curve(out: &mut impl LineSink, pts: &[DVec2], tolerance: f64, depth: u32) {
+    let (first, last) = (pts[0], pts[pts.len() - 1]);
+    if !pts.iter().all(|p| p.is_finite()) {
+        // Geometry that overflowed has no place on any canvas.
+        return;
+    }
+    if let Some((lo, hi)) = out.clip_rect() {
+        let (min, max) = pts[1..]
+            .iter()
+            .fold((first, first), |(a, b), &p| (a.min(p), b.max(p)));
+        if max.x < lo.x || min.x > hi.x || max.y < lo.y || min.y > hi.y {
+            if first != last {
+                out.push_line(Line {
+                    p0: first,
+                    p1: last,
+                });
+            }
+            return;
+        }
+        let size = (max - min).max_element();
+        if size > 2.0 * (hi - lo).max_element() + 64.0 && depth < 96 {
+            let (a, b) = split_half(pts);
+            curve(out, &a[..pts.len()], tolerance, depth + 1);
+            curve(out, &b[..pts.len()], tolerance, depth + 1);
+            return;
+        }
+    }
+    let pt = |p: DVec2| point(p.x, p.y);
+    if let [p0, c, p1] = *pts {
+        let seg = QuadraticBezierSegment {
+            from: pt(p0),
+            ctrl: pt(c),
+            to: pt(p1),
+        };
+        polyline(out, p0, p1, |mut f| {
+            seg.for_each_flattened(tolerance, &mut f)
+        });
+    } else if let [p0, c1, c2, p1] = *pts {
+        let seg = CubicBezierSegment {
+            from: pt(p0),
+            ctrl1: pt(c1),
+            ctrl2: pt(c2),
+            to: pt(p1),
+        };
+        polyline(out, p0, p1, |mut f| {
+            seg.for_each_flattened(tolerance, &mut f)
+        });
+    }
+}
+
+/// De Casteljau at t = ½: the control points of both halves (the first `pts.len()` entries).
+fn split_half(pts: &[DVec2]) -> ([DVec2; 4], [DVec2; 4]) {
+    let mut work = [DVec2::ZERO; 4];
+    work[..pts.len()].copy_from_slice(pts);
+    let n = pts.len();
+    let (mut left, mut right) = ([DVec2::ZERO; 4], [DVec2::ZERO; 4]);
+    for level in 0..n {
+        left[level] = work[0];
+        right[n - 1 - level] = work[n - 1 - level];
+        for i in 0..n - 1 - level {
+            work[i] = 0.5 * (work[i] + work[i + 1]);
+        }
+    }
+    (left, right)
 }
 
 /// Append the chords a lyon_geom flattener yields, from `from` and landing exactly on `to` so

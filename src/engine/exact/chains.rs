@@ -120,7 +120,12 @@ fn chains_meet(a: &[Piece], b: &[Piece]) -> bool {
 
 /// `[x_min, y_min, x_max, y_max]` of a chain.
 fn bounds(chain: &[Piece]) -> [f64; 4] {
-    let mut r = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut r = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in chain {
         for (x, y) in [(p[0], p[1]), (p[2], p[3])] {
             if x < r[0] {

@@ -1,0 +1,39 @@
+//! Cost follows the scene, not the canvas: the exact engine rasterising one small disc on a
+//! 256² and on an 8192² canvas (coverage only; allocating and clearing an output image is
+//! outside the timed loop). The two times should agree within noise.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use glam::DAffine2;
+use prefilter::edges::Edges;
+use prefilter::engine::{Coverage, CoverageEngine, FillRegion};
+use prefilter::geometry::{flatten, DEFAULT_TOLERANCE};
+use prefilter::{ElementKind, ExactEngine, FillRule, Path};
+use std::hint::black_box;
+
+fn small_shape_on_canvases(c: &mut Criterion) {
+    let disc = Path::circle(100.3, 120.7, 12.0);
+    let mut group = c.benchmark_group("small_disc");
+    for side in [256u32, 8192] {
+        let mut engine = ExactEngine::new();
+        let mut edges = Edges::new(side, side);
+        let mut coverage = Coverage::default();
+        group.bench_function(BenchmarkId::from_parameter(format!("{side}x{side}")), |b| {
+            b.iter(|| {
+                edges.reset(side, side);
+                flatten(black_box(&disc), DEFAULT_TOLERANCE, &mut edges);
+                let region = FillRegion {
+                    edges: &edges,
+                    rule: FillRule::NonZero,
+                    kind: ElementKind::Path,
+                    transform: DAffine2::IDENTITY,
+                };
+                engine.fill(&region, &mut coverage);
+                black_box(coverage.cells.len())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, small_shape_on_canvases);
+criterion_main!(benches);

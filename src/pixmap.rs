@@ -4,7 +4,7 @@
 //! ```
 //! use prefilter::pixmap::{Pixmap, Rasterizer};
 //! use prefilter::{Color, FillRule, Path};
-//! use glam::DAffine2;
+//! use glam::{DAffine2, DVec2};
 //!
 //! let mut pixmap = Pixmap::new(16, 16).unwrap();
 //! let mut path = Path::new();
@@ -19,10 +19,10 @@
 use crate::edges::Edges;
 use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion};
 use crate::geometry::{stroke_outline, Path, DEFAULT_TOLERANCE};
-use crate::render::{outline_edges, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
+use crate::render::{canvas_in_user_space, outline_edges, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
 use crate::scene::{Color, ElementKind, FillRule, StrokeStyle};
 use crate::{Error, Result};
-use glam::DAffine2;
+use glam::{DAffine2, DVec2};
 
 /// A premultiplied RGBA8 image owned by the crate.
 #[derive(Clone, Debug, PartialEq)]
@@ -218,7 +218,9 @@ impl Rasterizer {
         if !(scale > 0.0 && scale.is_finite()) {
             return;
         }
-        let outline = stroke_outline(path, style, 0.5 * self.tolerance / scale);
+        let canvas = DVec2::new(target.width as f64, target.height as f64);
+        let visible = canvas_in_user_space(transform, canvas);
+        let outline = stroke_outline(path, style, 0.5 * self.tolerance / scale, visible);
         let device = outline.transformed(&transform);
         self.fill_device(target, &device, color, FillRule::NonZero, transform);
     }

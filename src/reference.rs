@@ -87,7 +87,8 @@ pub fn render_tiny_skia(scene: &Scene, options: &RenderOptions) -> Result<Image>
                 below.draw_pixmap(0, 0, top.as_ref(), &paint, sk::Transform::identity(), None);
             }
             Command::Draw { shape, transform } => {
-                let outline = device_outline(shape, transform, options.tolerance);
+                let canvas = glam::DVec2::new(w as f64, h as f64);
+                let outline = device_outline(shape, transform, options.tolerance, canvas);
                 let top = layers.last_mut().expect("base layer");
                 fill(top, &outline.path, outline.rule, shape.color, space);
             }

@@ -96,7 +96,18 @@ fn curve(out: &mut impl LineSink, pts: &[DVec2], tolerance: f64, depth: u32) {
             return;
         }
         let size = (max - min).max_element();
-        if size > 2.0 * (hi - lo).max_element() + 64.0 && depth < 96 {
+        if size > 2.0 * (hi - lo).max_element() + 64.0 {
+            // Each halving shrinks the curve about twofold, and only the few pieces near the
+            // canvas go on, so even a curve 1e300 px long takes about 2000 levels.
+            if depth >= MAX_SPLITS {
+                if first != last {
+                    out.push_line(Line {
+                        p0: first,
+                        p1: last,
+                    });
+                }
+                return;
+            }
             let (a, b) = split_half(pts);
             curve(out, &a[..pts.len()], tolerance, depth + 1);
             curve(out, &b[..pts.len()], tolerance, depth + 1);
@@ -125,6 +136,9 @@ fn curve(out: &mut impl LineSink, pts: &[DVec2], tolerance: f64, depth: u32) {
         });
     }
 }
+
+/// Halvings of one curve at most: f64 spans 2^2098 from its smallest to its largest value.
+const MAX_SPLITS: u32 = 2100;
 
 /// De Casteljau at t = ½: the control points of both halves (the first `pts.len()` entries).
 fn split_half(pts: &[DVec2]) -> ([DVec2; 4], [DVec2; 4]) {

@@ -1,6 +1,7 @@
 //! Geometry stage: paths in f64, their transform to device space, stroking into fill
 //! outlines, and flattening into line segments.
 
+mod dash;
 mod flatten;
 mod path;
 mod stroke;

@@ -12,7 +12,15 @@ use kurbo::{BezPath, Cap, Join, PathEl as K, Point, Stroke, StrokeOpts};
 
 /// The fill outline of `path` stroked with `style`, in the same space as `path`, accurate to
 /// `tolerance` in that space. A stroke of zero or negative width has an empty outline.
-pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path {
+/// `visible` (`(min, max)` in the same space), when given, is the only region the outline
+/// will be looked at in: dashes are then made only where they can reach it (see
+/// [`super::dash`]), which keeps the work bounded for paths that run far off it.
+pub fn stroke_outline(
+    path: &Path,
+    style: &StrokeStyle,
+    tolerance: f64,
+    visible: Option<(DVec2, DVec2)>,
+) -> Path {
     if style.width <= 0.0 || !style.width.is_finite() {
         return Path::new();
     }
@@ -27,7 +35,7 @@ pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path 
             PathEl::Close => bez.close_path(),
         }
     }
-    let mut stroke = Stroke::new(style.width)
+    let stroke = Stroke::new(style.width)
         .with_caps(match style.cap {
             LineCap::Butt => Cap::Butt,
             LineCap::Round => Cap::Round,
@@ -42,18 +50,53 @@ pub fn stroke_outline(path: &Path, style: &StrokeStyle, tolerance: f64) -> Path 
     let dashes_valid = !style.dashes.is_empty()
         && style.dashes.iter().all(|d| d.is_finite() && *d >= 0.0)
         && style.dashes.iter().sum::<f64>() > 0.0;
+    let tolerance = tolerance.max(1e-9);
+    let mut outlines = Vec::new();
     if dashes_valid {
         let mut pattern = style.dashes.clone();
         if pattern.len() % 2 == 1 {
             // SVG repeats an odd dash list to make it even.
             pattern.extend_from_within(..);
         }
-        stroke = stroke.with_dashes(style.dash_offset, pattern);
+        match visible {
+            Some((lo, hi)) => {
+                // Grow the rectangle by the farthest a miter or square cap reaches.
+                let reach =
+                    0.5 * style.width * style.miter_limit.max(std::f64::consts::SQRT_2) + tolerance;
+                let rect = kurbo::Rect::new(lo.x, lo.y, hi.x, hi.y).inflate(reach, reach);
+                for run in super::dash::visible_runs(&bez, rect, tolerance) {
+                    let dashed = stroke
+                        .clone()
+                        .with_dashes(style.dash_offset + run.start, pattern.clone());
+                    outlines.push(kurbo::stroke(
+                        run.path,
+                        &dashed,
+                        &StrokeOpts::default(),
+                        tolerance,
+                    ));
+                }
+            }
+            None => {
+                let dashed = stroke.with_dashes(style.dash_offset, pattern);
+                outlines.push(kurbo::stroke(
+                    bez,
+                    &dashed,
+                    &StrokeOpts::default(),
+                    tolerance,
+                ));
+            }
+        }
+    } else {
+        outlines.push(kurbo::stroke(
+            bez,
+            &stroke,
+            &StrokeOpts::default(),
+            tolerance,
+        ));
     }
-    let out = kurbo::stroke(bez, &stroke, &StrokeOpts::default(), tolerance.max(1e-9));
     let dp = |p: Point| DVec2::new(p.x, p.y);
     let mut result = zero_length_caps(path, style);
-    for el in out.elements() {
+    for el in outlines.iter().flat_map(|o| o.elements()) {
         result.push(match *el {
             K::MoveTo(p) => PathEl::MoveTo(dp(p)),
             K::LineTo(p) => PathEl::LineTo(dp(p)),

@@ -66,15 +66,22 @@ pub struct Outline {
 }
 
 /// The device-space outline of `shape` under `transform`. Strokes are outlined in user space
-/// (so the pen follows the transform, as SVG requires) to half of `tolerance` device
-/// pixels, and filled with the nonzero rule.
-pub fn device_outline(shape: &Shape, transform: DAffine2, tolerance: f64) -> Outline {
+/// (so the pen follows the transform, as SVG requires) to half of `tolerance` device pixels,
+/// and filled with the nonzero rule; dashes are made only where they can reach the
+/// `canvas` (its size in device pixels).
+pub fn device_outline(
+    shape: &Shape,
+    transform: DAffine2,
+    tolerance: f64,
+    canvas: DVec2,
+) -> Outline {
     let (path, rule) = match &shape.style {
         Style::Fill(rule) => (shape.path.transformed(&transform), *rule),
         Style::Stroke(style) => {
             let m = transform.matrix2;
             let max_scale = m.x_axis.length().max(m.y_axis.length());
-            let outline = stroke_outline(&shape.path, style, 0.5 * tolerance / max_scale);
+            let visible = canvas_in_user_space(transform, canvas);
+            let outline = stroke_outline(&shape.path, style, 0.5 * tolerance / max_scale, visible);
             (outline.transformed(&transform), FillRule::NonZero)
         }
     };
@@ -84,4 +91,23 @@ pub fn device_outline(shape: &Shape, transform: DAffine2, tolerance: f64) -> Out
         kind: shape.kind,
         transform,
     }
+}
+
+/// The bounding box `(min, max)` in user space of the canvas `[0, w] × [0, h]` under the
+/// inverse of `transform`, or `None` when the transform cannot be inverted.
+pub(crate) fn canvas_in_user_space(transform: DAffine2, canvas: DVec2) -> Option<(DVec2, DVec2)> {
+    let inverse = transform.inverse();
+    if !inverse.is_finite() {
+        return None;
+    }
+    let corners = [
+        DVec2::ZERO,
+        DVec2::new(canvas.x, 0.0),
+        DVec2::new(0.0, canvas.y),
+        canvas,
+    ]
+    .map(|c| inverse.transform_point2(c));
+    let lo = corners.iter().fold(corners[0], |a, &c| a.min(c));
+    let hi = corners.iter().fold(corners[0], |a, &c| a.max(c));
+    Some((lo, hi))
 }

@@ -8,9 +8,10 @@ use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion, PointEngi
 use crate::geometry::{flatten, Path, DEFAULT_TOLERANCE};
 use crate::scene::{ElementKind, FillRule, Scene, Shape};
 use crate::{Error, Result};
-use glam::DAffine2;
+use glam::{DAffine2, DVec2};
 
 mod display_list;
+pub(crate) use display_list::canvas_in_user_space;
 pub use display_list::{device_outline, display_list, Command, Outline};
 
 /// The largest canvas accepted, in pixels (8192 × 8192). Checked before anything is
@@ -155,7 +156,8 @@ impl<'a> Worker<'a> {
 
     /// Outline, flatten, clip and rasterise one item into `out`.
     fn coverage(&mut self, shape: &Shape, transform: DAffine2, out: &mut Coverage) {
-        let outline = device_outline(shape, transform, self.tolerance);
+        let canvas = DVec2::new(self.edges.width() as f64, self.edges.height() as f64);
+        let outline = device_outline(shape, transform, self.tolerance, canvas);
         outline_edges(&outline.path, self.tolerance, &mut self.edges);
         let region = FillRegion {
             edges: &self.edges,

@@ -1,0 +1,147 @@
+//! Dashing only what can be seen.
+//!
+//! A dash pattern of period p turns a path of length L into L/p dashes; a path that runs far
+//! off the canvas (a coordinate of 1e120 is valid SVG) would ask for an unbounded number. So
+//! before dashing, each subpath is cut into the runs that can reach the visible rectangle
+//! (the canvas in user space, grown by the stroke's reach) and the parts that cannot; the
+//! runs are dashed with the pattern's phase advanced by the arc length before them, which
+//! gives exactly the dashes the whole path would have inside the rectangle. A run's own
+//! ends lie outside the rectangle, so the caps kurbo puts there are never seen.
+
+use kurbo::{BezPath, ParamCurve, ParamCurveArclen, PathEl, PathSeg, Point, Rect, Shape};
+
+/// A piece of a subpath that can reach the visible rectangle, and the arc length along its
+/// subpath at which it starts.
+pub(super) struct Run {
+    pub path: BezPath,
+    pub start: f64,
+}
+
+/// The runs of `path` that can reach `visible`, with arc lengths accurate to `accuracy`.
+pub(super) fn visible_runs(path: &BezPath, visible: Rect, accuracy: f64) -> Vec<Run> {
+    let mut runs = Vec::new();
+    let mut run: Option<Run> = None;
+    let (mut start, mut current, mut length) = (Point::ZERO, Point::ZERO, 0.0);
+    // Whether the current subpath has been visible all along (then it stays closed).
+    let mut whole = true;
+    let finish = |run: &mut Option<Run>, runs: &mut Vec<Run>| {
+        if let Some(r) = run.take() {
+            runs.push(r);
+        }
+    };
+    for el in path.elements() {
+        let seg = match *el {
+            PathEl::MoveTo(p) => {
+                finish(&mut run, &mut runs);
+                (start, current, length, whole) = (p, p, 0.0, true);
+                continue;
+            }
+            PathEl::LineTo(p) => PathSeg::Line(kurbo::Line::new(current, p)),
+            PathEl::QuadTo(c, p) => PathSeg::Quad(kurbo::QuadBez::new(current, c, p)),
+            PathEl::CurveTo(c1, c2, p) => PathSeg::Cubic(kurbo::CubicBez::new(current, c1, c2, p)),
+            PathEl::ClosePath => {
+                if whole {
+                    if let Some(r) = run.as_mut() {
+                        r.path.close_path();
+                    }
+                    finish(&mut run, &mut runs);
+                    current = start;
+                    continue;
+                }
+                PathSeg::Line(kurbo::Line::new(current, start))
+            }
+        };
+        let mut pieces = Vec::new();
+        split_visible(seg, visible, 0, &mut pieces);
+        for (piece, seen) in pieces {
+            if seen {
+                let r = run.get_or_insert_with(|| {
+                    let mut path = BezPath::new();
+                    path.move_to(piece.start());
+                    Run {
+                        path,
+                        start: length,
+                    }
+                });
+                match piece {
+                    PathSeg::Line(l) => r.path.line_to(l.p1),
+                    PathSeg::Quad(q) => r.path.quad_to(q.p1, q.p2),
+                    PathSeg::Cubic(c) => r.path.curve_to(c.p1, c.p2, c.p3),
+                }
+            } else {
+                whole = false;
+                finish(&mut run, &mut runs);
+            }
+            length += piece.arclen(accuracy.max(1e-12 * length.abs()));
+        }
+        current = seg.end();
+        if matches!(el, PathEl::ClosePath) {
+            finish(&mut run, &mut runs);
+            current = start;
+        }
+    }
+    finish(&mut run, &mut runs);
+    runs
+}
+
+/// Cut `seg` into pieces that can reach `visible` (`true`) and pieces that cannot, in order.
+fn split_visible(seg: PathSeg, visible: Rect, depth: u32, out: &mut Vec<(PathSeg, bool)>) {
+    let bounds = seg.bounding_box();
+    if bounds.intersect(visible).is_zero_area() && !overlaps(bounds, visible) {
+        out.push((seg, false));
+        return;
+    }
+    let small = bounds.width().max(bounds.height()) <= 4.0 * visible.width().max(visible.height());
+    if small || depth >= 200 {
+        out.push((seg, true));
+        return;
+    }
+    if let PathSeg::Line(line) = seg {
+        // A long line: its part inside the rectangle, exactly.
+        if let Some((t0, t1)) = clip_line(line, visible) {
+            if t0 > 0.0 {
+                out.push((seg.subsegment(0.0..t0), false));
+            }
+            out.push((seg.subsegment(t0..t1), true));
+            if t1 < 1.0 {
+                out.push((seg.subsegment(t1..1.0), false));
+            }
+        } else {
+            out.push((seg, false));
+        }
+        return;
+    }
+    split_visible(seg.subsegment(0.0..0.5), visible, depth + 1, out);
+    split_visible(seg.subsegment(0.5..1.0), visible, depth + 1, out);
+}
+
+/// Whether two rectangles share any point (also when one is degenerate).
+fn overlaps(a: Rect, b: Rect) -> bool {
+    a.x0 <= b.x1 && b.x0 <= a.x1 && a.y0 <= b.y1 && b.y0 <= a.y1
+}
+
+/// The parameter interval of `line` inside `rect` (Liang–Barsky), if any.
+fn clip_line(line: kurbo::Line, rect: Rect) -> Option<(f64, f64)> {
+    let d = line.p1 - line.p0;
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-d.x, line.p0.x - rect.x0),
+        (d.x, rect.x1 - line.p0.x),
+        (-d.y, line.p0.y - rect.y0),
+        (d.y, rect.y1 - line.p0.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    (t0 < t1).then_some((t0, t1))
+}

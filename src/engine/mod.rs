@@ -6,9 +6,11 @@
 
 mod exact;
 mod point;
+mod supersample;
 
 pub use exact::ExactEngine;
 pub use point::PointEngine;
+pub use supersample::{Filter, Pattern, SupersampleEngine};
 
 use crate::edges::Edges;
 use crate::scene::{ElementKind, FillRule};

@@ -4,7 +4,10 @@
 
 use crate::composite::{ColorSpace, Compositor, Image};
 use crate::edges::Edges;
-use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion, PointEngine};
+use crate::engine::{
+    Coverage, CoverageEngine, ExactEngine, FillRegion, Filter, Pattern, PointEngine,
+    SupersampleEngine,
+};
 use crate::geometry::{flatten, Path, DEFAULT_TOLERANCE};
 use crate::scene::{ElementKind, FillRule, Scene, Shape};
 use crate::{Error, Result};
@@ -32,6 +35,13 @@ pub enum Method {
     TinySkia,
     /// The whole SVG rendered by resvg.
     Resvg,
+    /// Ground truth: `n × n` samples per pixel at `pattern`, weighted by `filter`
+    /// (`supersample:N:FILTER[:PATTERN]`, see [`SupersampleEngine`]).
+    Supersample {
+        n: u32,
+        filter: Filter,
+        pattern: Pattern,
+    },
 }
 
 impl std::str::FromStr for Method {
@@ -44,7 +54,30 @@ impl std::str::FromStr for Method {
             (_, "point") => Ok(Method::Point),
             (_, "tiny-skia") => Ok(Method::TinySkia),
             (_, "resvg") => Ok(Method::Resvg),
-            ("abuffer" | "cone" | "supersample", _) => Err(Error::Method(format!(
+            ("supersample", _) => {
+                let parts: Vec<&str> = s.split(':').collect();
+                let (n, filter, pattern) = match parts[..] {
+                    [_, n, f] => (n, f, None),
+                    [_, n, f, p] => (n, f, Some(p)),
+                    _ => {
+                        return Err(Error::Method(format!(
+                            "`{s}`: expected supersample:N:FILTER[:PATTERN]"
+                        )))
+                    }
+                };
+                let n: u32 = n.parse().map_err(|_| {
+                    Error::Method(format!("`{s}`: N must be a whole number, not `{n}`"))
+                })?;
+                let filter: Filter = filter.parse()?;
+                let pattern: Pattern = pattern.map_or(Ok(Pattern::default()), str::parse)?;
+                SupersampleEngine::new(n, filter, pattern)?;
+                Ok(Method::Supersample {
+                    n,
+                    filter,
+                    pattern,
+                })
+            }
+            ("abuffer" | "cone", _) => Err(Error::Method(format!(
                 "`{s}` is not available in this build yet (available: exact, point, tiny-skia, resvg)"
             ))),
             _ => Err(Error::Method(format!(
@@ -60,6 +93,11 @@ impl Method {
         match self {
             Method::Exact => Some(Box::new(ExactEngine::new())),
             Method::Point => Some(Box::new(PointEngine::default())),
+            Method::Supersample { n, filter, pattern } => {
+                SupersampleEngine::new(*n, *filter, *pattern)
+                    .ok()
+                    .map(|e| Box::new(e) as Box<dyn CoverageEngine>)
+            }
             Method::TinySkia | Method::Resvg => None,
         }
     }

@@ -42,6 +42,10 @@ impl Line {
     }
 }
 
+/// Beyond this coordinate magnitude (px) a segment is halved before it is clipped: f64's step
+/// there is 1.5e-8 px.
+const FAR: f64 = (1u64 << 26) as f64;
+
 /// Where flattening puts its segments.
 pub trait LineSink {
     fn push_line(&mut self, line: Line);
@@ -147,6 +151,35 @@ impl Edges {
 
     /// Clip `line` to the canvas and append what is left. Non-finite segments are dropped.
     pub fn push(&mut self, line: Line) {
+        let far = line.p0.abs().max(line.p1.abs()).max_element();
+        if far > FAR && far.is_finite() {
+            self.push_far(line, 0);
+            return;
+        }
+        self.push_near(line);
+    }
+
+    /// A segment with an end point far from the canvas: interpolating its crossing with a
+    /// canvas side would lose the side's position in the rounding of the far coordinate
+    /// (16 − 3e38 is −3e38). Halve it until its pieces near the canvas are short: each
+    /// midpoint is rounded relative to its own size, so pieces near the canvas stay accurate
+    /// to f64's step there. Pieces that cannot reach the canvas are clipped as they are.
+    fn push_far(&mut self, line: Line, depth: u32) {
+        let far = line.p0.abs().max(line.p1.abs()).max_element();
+        let (lo, hi) = (line.p0.min(line.p1), line.p0.max(line.p1));
+        let (w, h) = (self.width as f64, self.height as f64);
+        let apart = hi.x < 0.0 || lo.x > w || hi.y < 0.0 || lo.y > h;
+        if far <= FAR || apart || depth >= 2100 {
+            self.push_near(line);
+            return;
+        }
+        let mid = 0.5 * line.p0 + 0.5 * line.p1;
+        self.push_far(Line::new(line.p0, mid), depth + 1);
+        self.push_far(Line::new(mid, line.p1), depth + 1);
+    }
+
+    /// [`Edges::push`] for segments whose coordinates are all moderate.
+    fn push_near(&mut self, line: Line) {
         let Line { p0, p1 } = line;
         let (w, h) = (self.width as f64, self.height as f64);
         // The common case: both ends on the canvas (which also means finite).

@@ -55,10 +55,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // A bug must still end as one error line and exit status 1, never a backtrace dump.
+    // A bug must still end as one error line and exit status 1, never a backtrace dump. The
+    // hook only keeps the message: a panic caught and turned into an error on the way (in a
+    // third-party renderer) must not print anything.
+    static PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
     std::panic::set_hook(Box::new(|info| {
         let message = info.to_string().replace('\n', ": ");
-        eprintln!("error: internal error (please report): {message}");
+        *PANIC.lock().unwrap_or_else(|e| e.into_inner()) = Some(message);
     }));
     let cli = Cli::parse();
     match std::panic::catch_unwind(|| run(cli)) {
@@ -67,7 +70,14 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(1)
         }
-        Err(_) => ExitCode::from(1),
+        Err(_) => {
+            let message = PANIC.lock().unwrap_or_else(|e| e.into_inner()).take();
+            eprintln!(
+                "error: internal error (please report): {}",
+                message.unwrap_or_default()
+            );
+            ExitCode::from(1)
+        }
     }
 }
 

@@ -6,10 +6,12 @@
 //! difference between it and `exact` comes from rasterising alone.
 
 use crate::composite::{ColorSpace, Image};
-use crate::geometry::{Path, PathEl};
+use crate::edges::{Line, LineSink};
+use crate::geometry::{flatten, Path, PathEl};
 use crate::render::{canvas_size, device_outline, display_list, Command, RenderOptions};
 use crate::scene::{Color, FillRule, Scene};
 use crate::{Error, Result};
+use glam::DVec2;
 use tiny_skia as sk;
 
 /// A tiny-skia premultiplied RGBA8 pixmap as an [`Image`].
@@ -24,6 +26,77 @@ fn image_from_pixmap(p: &sk::Pixmap) -> Image {
         height: p.height(),
         data,
     }
+}
+
+/// How far outside the canvas tiny-skia is given geometry as it is, in pixels.
+const SAFE_MARGIN: f64 = 4096.0;
+
+/// tiny-skia 0.12 panics on some outlines with coordinates far outside the canvas (an
+/// index out of range in its pipeline for a rectangle of 1e10 px). Outlines that reach
+/// beyond [`SAFE_MARGIN`] are flattened and clamped point by point onto the rectangle that
+/// margin grows the canvas to: clamping onto a convex set moves no part of the outline
+/// across a point inside it, so the winding of every pixel is kept.
+fn within_reach(path: &Path, width: f64, height: f64) -> Path {
+    let (lo, hi) = (
+        DVec2::splat(-SAFE_MARGIN),
+        DVec2::new(width, height) + SAFE_MARGIN,
+    );
+    if path
+        .points()
+        .all(|p| p.cmpge(lo).all() && p.cmple(hi).all())
+    {
+        return path.clone();
+    }
+    struct Collect {
+        lines: Vec<Line>,
+        rect: (DVec2, DVec2),
+    }
+    impl LineSink for Collect {
+        fn push_line(&mut self, line: Line) {
+            self.lines.push(line);
+        }
+        fn clip_rect(&self) -> Option<(DVec2, DVec2)> {
+            Some(self.rect)
+        }
+    }
+    let mut sink = Collect {
+        lines: Vec::new(),
+        rect: (lo, hi),
+    };
+    flatten(path, 1.0 / 16.0, &mut sink);
+    let mut out = Path::new();
+    let mut last = None;
+    for line in sink.lines {
+        if !(line.p0.is_finite() && line.p1.is_finite()) {
+            continue;
+        }
+        if last != Some(line.p0) {
+            let p = line.p0.clamp(lo, hi);
+            out.move_to(p.x, p.y);
+        }
+        // Cut where the segment crosses a side of the rectangle; between cuts the clamp is
+        // affine, so each piece stays straight.
+        let d = line.p1 - line.p0;
+        let mut ts = vec![0.0, 1.0];
+        for (o, dd, bound) in [
+            (line.p0.x, d.x, lo.x),
+            (line.p0.x, d.x, hi.x),
+            (line.p0.y, d.y, lo.y),
+            (line.p0.y, d.y, hi.y),
+        ] {
+            let t = (bound - o) / dd;
+            if t > 0.0 && t < 1.0 {
+                ts.push(t);
+            }
+        }
+        ts.sort_by(f64::total_cmp);
+        for &t in &ts[1..] {
+            let p = if t == 1.0 { line.p1 } else { line.p0 + t * d }.clamp(lo, hi);
+            out.line_to(p.x, p.y);
+        }
+        last = Some(line.p1);
+    }
+    out
 }
 
 /// Our outline as a tiny-skia path (coordinates rounded to f32).
@@ -89,8 +162,9 @@ pub fn render_tiny_skia(scene: &Scene, options: &RenderOptions) -> Result<Image>
             Command::Draw { shape, transform } => {
                 let canvas = glam::DVec2::new(w as f64, h as f64);
                 let outline = device_outline(shape, transform, options.tolerance, canvas);
+                let path = within_reach(&outline.path, w as f64, h as f64);
                 let top = layers.last_mut().expect("base layer");
-                fill(top, &outline.path, outline.rule, shape.color, space);
+                fill(top, &path, outline.rule, shape.color, space);
             }
         }
     }
@@ -107,6 +181,17 @@ pub fn render_resvg(svg_text: &str, scene: &Scene, options: &RenderOptions) -> R
     let size = tree.size();
     let transform = sk::Transform::from_scale(w as f32 / size.width(), h as f32 / size.height());
     let mut pixmap = sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")))?;
-    resvg::render(&tree, transform, &mut pixmap.as_mut());
+    // resvg parses and strokes on its own, so its geometry cannot be kept within tiny-skia's
+    // reach as ours is; a panic inside it is reported as an error.
+    let drawn = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        resvg::render(&tree, transform, &mut pixmap.as_mut());
+    }));
+    if drawn.is_err() {
+        return Err(Error::Svg(
+            "resvg failed on this document (tiny-skia panicked; likely coordinates far \
+             outside the canvas)"
+                .into(),
+        ));
+    }
     Ok(image_from_pixmap(&pixmap))
 }

@@ -114,16 +114,15 @@ impl Path {
             return Self::rect(x, y, w, h);
         }
         let (r, b) = (x + w, y + h);
-        let quarter = std::f64::consts::FRAC_PI_2;
         let mut p = Path::new();
         p.move_to(x + rx, y).line_to(r - rx, y);
-        p.elliptic_arc(DVec2::new(r - rx, y + ry), rx, ry, -quarter, 4);
+        p.elliptic_arc(DVec2::new(r - rx, y + ry), rx, ry, 12, 4);
         p.line_to(r, b - ry);
-        p.elliptic_arc(DVec2::new(r - rx, b - ry), rx, ry, 0.0, 4);
+        p.elliptic_arc(DVec2::new(r - rx, b - ry), rx, ry, 0, 4);
         p.line_to(x + rx, b);
-        p.elliptic_arc(DVec2::new(x + rx, b - ry), rx, ry, quarter, 4);
+        p.elliptic_arc(DVec2::new(x + rx, b - ry), rx, ry, 4, 4);
         p.line_to(x, y + ry);
-        p.elliptic_arc(DVec2::new(x + rx, y + ry), rx, ry, 2.0 * quarter, 4);
+        p.elliptic_arc(DVec2::new(x + rx, y + ry), rx, ry, 8, 4);
         p.close();
         p
     }
@@ -134,24 +133,20 @@ impl Path {
     pub fn ellipse(cx: f64, cy: f64, rx: f64, ry: f64) -> Self {
         let mut p = Path::new();
         p.move_to(cx + rx, cy);
-        p.elliptic_arc(DVec2::new(cx, cy), rx, ry, 0.0, 16);
+        p.elliptic_arc(DVec2::new(cx, cy), rx, ry, 0, 16);
         p.close();
         p
     }
 
     /// Append `arcs` cubic arcs of 22.5° each along the axis-aligned ellipse about `center`,
-    /// from angle `start` (radians, y down) onwards; the current point must be at `start`.
-    /// Each arc uses the control distance 4/3·tan(θ/4).
-    fn elliptic_arc(&mut self, center: DVec2, rx: f64, ry: f64, start: f64, arcs: usize) {
+    /// from the direction `start` (in steps of 22.5°, y down) onwards; the current point must
+    /// be there. Each arc uses the control distance 4/3·tan(θ/4).
+    fn elliptic_arc(&mut self, center: DVec2, rx: f64, ry: f64, start: usize, arcs: usize) {
         let step = std::f64::consts::FRAC_PI_8;
         let k = 4.0 / 3.0 * (step / 4.0).tan();
-        let at = |a: f64| DVec2::new(a.cos(), a.sin());
         let map = |u: DVec2| center + DVec2::new(rx * u.x, ry * u.y);
-        for i in 0..arcs {
-            let (u0, u1) = (
-                at(start + i as f64 * step),
-                at(start + (i + 1) as f64 * step),
-            );
+        for i in start..start + arcs {
+            let (u0, u1) = (unit_direction(i), unit_direction(i + 1));
             let t0 = DVec2::new(-u0.y, u0.x);
             let t1 = DVec2::new(-u1.y, u1.x);
             self.push(PathEl::CubicTo(map(u0 + k * t0), map(u1 - k * t1), map(u1)));
@@ -204,5 +199,27 @@ impl Path {
         let mut it = self.points();
         let first = it.next()?;
         Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+    }
+}
+
+/// The unit vector at `k` · 22.5° (y down), exact at quarter turns and mirror-symmetric, so
+/// an ellipse's extreme points land exactly on its axes (a rounded sin π of 1.2e-16 would put
+/// the leftmost point of a circle of radius 1e30 at y = 1.2e14).
+fn unit_direction(k: usize) -> DVec2 {
+    const C: [f64; 5] = [
+        1.0,
+        0.923_879_532_511_286_7,
+        std::f64::consts::FRAC_1_SQRT_2,
+        0.382_683_432_365_089_8,
+        0.0,
+    ];
+    let k = k % 16;
+    let (q, r) = (k / 4, k % 4);
+    let (c, s) = (C[r], C[4 - r]);
+    match q {
+        0 => DVec2::new(c, s),
+        1 => DVec2::new(-s, c),
+        2 => DVec2::new(-c, -s),
+        _ => DVec2::new(s, -c),
     }
 }

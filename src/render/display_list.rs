@@ -78,6 +78,20 @@ pub fn device_outline(
     let (path, rule) = match &shape.style {
         Style::Fill(rule) => (shape.path.transformed(&transform), *rule),
         Style::Stroke(style) => {
+            if let ElementKind::Circle { cx, cy, r } = shape.kind {
+                // A pen wider than the circle's diameter covers the whole disc of radius
+                // r + w/2 (SVG's stroke is the union of the pen's normals); the stroker would
+                // leave the inverted inner offset as a hole.
+                if style.width >= 2.0 * r && style.dashes.iter().sum::<f64>() <= 0.0 {
+                    let disc = Path::circle(cx, cy, r + 0.5 * style.width);
+                    return Outline {
+                        path: disc.transformed(&transform),
+                        rule: FillRule::NonZero,
+                        kind: shape.kind,
+                        transform,
+                    };
+                }
+            }
             let m = transform.matrix2;
             let max_scale = m.x_axis.length().max(m.y_axis.length());
             let visible = canvas_in_user_space(transform, canvas);

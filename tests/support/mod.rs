@@ -2,7 +2,9 @@
 //! polygons into paths, running the exact engine, and the rounding slack of its output.
 #![allow(dead_code)]
 
+pub mod catalogue;
 pub mod reference;
+pub mod run;
 
 use prefilter::render::coverage_map;
 use prefilter::{ExactEngine, FillRule, Path};

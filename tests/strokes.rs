@@ -12,7 +12,14 @@ const W: u32 = 64;
 const H: u32 = 48;
 
 fn coverage(outline: &Path) -> Vec<f64> {
-    coverage_map(&mut ExactEngine::new(), outline, FillRule::NonZero, W, H, 1e-3)
+    coverage_map(
+        &mut ExactEngine::new(),
+        outline,
+        FillRule::NonZero,
+        W,
+        H,
+        1e-3,
+    )
 }
 
 fn dashed(cap: LineCap) -> StrokeStyle {
@@ -39,7 +46,10 @@ fn paths() -> Vec<Path> {
         .quad_to(400.0, 20.0, 50.0, 40.0)
         .line_to(10.0, 44.0);
     let mut c = Path::new();
-    c.move_to(10.0, 10.0).line_to(50.0, 10.0).line_to(50.0, 35.0).close();
+    c.move_to(10.0, 10.0)
+        .line_to(50.0, 10.0)
+        .line_to(50.0, 35.0)
+        .close();
     vec![a, b, c]
 }
 

@@ -20,6 +20,8 @@ pub mod pixmap;
 #[cfg(feature = "tiny-skia")]
 pub mod reference;
 pub mod render;
+#[cfg(all(feature = "cli", feature = "tiny-skia"))]
+pub mod report;
 pub mod scene;
 #[cfg(feature = "svg")]
 pub mod svg;

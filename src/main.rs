@@ -3,6 +3,7 @@
 //! ```text
 //! prefilter render INPUT.svg -o OUTPUT.png|OUTPUT.npy [--method METHOD] [--width W] [--zoom Z]
 //!                  [--linear] [--tolerance PX] [--png16]
+//! prefilter report [INPUT...] [--methods LIST] [--runs N] [--width W] -o DIR
 //! ```
 //! Exit status: 0 on success, 1 with one `error: …` line for bad input, 2 for usage errors.
 
@@ -51,6 +52,24 @@ enum Command {
         /// Write 16-bit PNG instead of 8-bit.
         #[arg(long)]
         png16: bool,
+    },
+    /// Render every input with every method, time it, measure it against the ground truth
+    /// and write DIR/report.csv, DIR/report.md and DIR/report.svg.
+    Report {
+        /// SVG files (default: svg-fixtures/*.svg).
+        inputs: Vec<PathBuf>,
+        /// Comma-separated methods.
+        #[arg(long, default_value = prefilter::report::DEFAULT_METHODS)]
+        methods: String,
+        /// Timed runs per render, after one warm-up; the median is reported.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+        runs: u32,
+        /// Output width in pixels; the height follows the aspect ratio.
+        #[arg(long)]
+        width: Option<u32>,
+        /// Output directory (created if missing).
+        #[arg(short, long)]
+        output: PathBuf,
     },
 }
 
@@ -119,6 +138,23 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                 m => prefilter::render(&doc.scene, &m, &options)?,
             };
             prefilter::output::write(&image, &output, png16)
+        }
+        Command::Report {
+            inputs,
+            methods,
+            runs,
+            width,
+            output,
+        } => {
+            let config = prefilter::report::Config {
+                inputs,
+                methods,
+                runs,
+                width,
+                out_dir: output,
+            };
+            prefilter::report::run(&config)?;
+            Ok(())
         }
     }
 }

@@ -1,0 +1,395 @@
+//! `prefilter report`: render every input with every method in one process, time it, measure
+//! each render against the ground truth for its filter, and write `report.csv`, `report.md`
+//! and `report.svg` (error against time, log–log).
+//!
+//! Timing: one warm-up render, then `runs` timed renders; the median of the time spent in
+//! [`crate::render`] (rasterising and compositing; parsing and encoding excluded). For
+//! `resvg` the timed call is [`crate::reference::render_resvg`], which parses the SVG itself.
+//!
+//! Ground truth per filter: box methods (`exact`, `point`, `tiny-skia`, `resvg`,
+//! `supersample:N:box[:PATTERN]`) are measured against the `exact` render; the `exact` engine
+//! is itself checked against `supersample:64:box` (the row `exact vs supersample:64:box`).
+//! Other filters are measured against `supersample:128:FILTER` (or the largest N the engine
+//! accepts below it). The tolerance sweep measures `exact` at 1, 1/4, 1/16 and 1/256 px against
+//! `exact` at the default tolerance (1/1024 px).
+
+mod plot;
+mod table;
+
+use crate::engine::Filter;
+use crate::geometry::DEFAULT_TOLERANCE;
+use crate::metrics::{compare_coverage, compare_linear};
+use crate::{ColorSpace, Error, Image, Method, RenderOptions, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+pub use table::Row;
+
+/// The methods reported when `--methods` is not given.
+pub const DEFAULT_METHODS: &str = "exact,supersample:16:box,point,tiny-skia";
+
+/// The ground truth the `exact` engine is checked against.
+pub const EXACT_CHECK: &str = "supersample:64:box";
+
+/// The tolerances of the sweep, in pixels, with their labels.
+pub const SWEEP: [(f64, &str); 4] = [
+    (1.0, "1"),
+    (0.25, "1/4"),
+    (1.0 / 16.0, "1/16"),
+    (1.0 / 256.0, "1/256"),
+];
+
+/// What to report on.
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub inputs: Vec<PathBuf>,
+    /// Comma-separated method names.
+    pub methods: String,
+    /// Timed runs per render (after one warm-up).
+    pub runs: u32,
+    pub width: Option<u32>,
+    pub out_dir: PathBuf,
+}
+
+/// One input, read and parsed.
+struct Input {
+    stem: String,
+    text: String,
+    scene: crate::Scene,
+}
+
+/// The machine and the date, for the report's header.
+#[derive(Clone, Debug)]
+pub struct Machine {
+    pub nproc: usize,
+    pub arch: String,
+    pub cpu: Option<String>,
+    pub date: String,
+}
+
+impl Machine {
+    fn detect() -> Machine {
+        let arch = std::process::Command::new("uname")
+            .arg("-m")
+            .output()
+            .ok()
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+        let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        });
+        Machine {
+            nproc: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            arch,
+            cpu,
+            date: today_utc(),
+        }
+    }
+}
+
+/// Today's date (UTC) as `YYYY-MM-DD`.
+fn today_utc() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs()) as i64;
+    // Howard Hinnant's civil-from-days.
+    let z = secs.div_euclid(86_400) + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
+/// The method names of a comma-separated list, parsed, without repeats.
+pub fn parse_methods(list: &str) -> Result<Vec<(String, Method)>> {
+    let mut out: Vec<(String, Method)> = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let method: Method = name.parse()?;
+        if !out.iter().any(|(n, _)| n == name) {
+            out.push((name.to_string(), method));
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Method(format!("no methods in `{list}`")));
+    }
+    Ok(out)
+}
+
+/// The filter a method's render approximates (`None`: the box filter).
+fn non_box_filter(method: &Method) -> Option<Filter> {
+    match method {
+        Method::Supersample { filter, .. } if *filter != Filter::Box => Some(*filter),
+        _ => None,
+    }
+}
+
+/// The ground truth for a non-box filter: `supersample:N:FILTER` with the largest N ≤ 128
+/// the engine accepts.
+fn filter_truth(filter: Filter) -> Result<(String, Method)> {
+    for n in [128, 64, 32, 16] {
+        let name = format!("supersample:{n}:{filter}");
+        if let Ok(m) = name.parse::<Method>() {
+            return Ok((name, m));
+        }
+    }
+    Err(Error::Method(format!(
+        "no ground truth for filter {filter}"
+    )))
+}
+
+/// Render once (untimed for ground truths, or the warm-up) and `runs` times more, timed.
+fn render_timed(
+    input: &Input,
+    method: &Method,
+    options: &RenderOptions,
+    runs: u32,
+    bar: &ProgressBar,
+) -> Result<(Image, f64)> {
+    let once = || match method {
+        Method::Resvg => crate::reference::render_resvg(&input.text, &input.scene, options),
+        m => crate::render(&input.scene, m, options),
+    };
+    let image = once()?;
+    bar.inc(1);
+    let mut times = Vec::with_capacity(runs as usize);
+    for _ in 0..runs {
+        let start = Instant::now();
+        let img = once()?;
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        drop(img);
+        bar.inc(1);
+    }
+    Ok((image, median(&mut times)))
+}
+
+/// The median of some values (NaN for none).
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+fn row(input: &Input, method: String, truth: &str, image: &Image, t: &Image, ms: f64) -> Row {
+    Row {
+        fixture: input.stem.clone(),
+        method,
+        truth: truth.to_string(),
+        width: image.width,
+        height: image.height,
+        median_ms: ms,
+        coverage: compare_coverage(image, t),
+        color: compare_linear(image, t),
+    }
+}
+
+/// Run the whole report and write its three files into `config.out_dir`.
+pub fn run(config: &Config) -> Result<Vec<Row>> {
+    let methods = parse_methods(&config.methods)?;
+    let runs = config.runs.max(1);
+    let options = RenderOptions {
+        width: config.width,
+        zoom: None,
+        tolerance: DEFAULT_TOLERANCE,
+        color_space: ColorSpace::Srgb,
+    };
+    let inputs = read_inputs(&config.inputs)?;
+    for input in &inputs {
+        crate::render::canvas_size(&input.scene, &options)?;
+    }
+    std::fs::create_dir_all(&config.out_dir)
+        .map_err(|e| Error::Io(format!("{}: {e}", config.out_dir.display())))?;
+
+    let mut filters: Vec<Filter> = Vec::new();
+    for (_, m) in &methods {
+        if let Some(f) = non_box_filter(m) {
+            if !filters.contains(&f) {
+                filters.push(f);
+            }
+        }
+    }
+    let exact_listed = methods.iter().any(|(_, m)| *m == Method::Exact);
+    let timed = methods.len() + SWEEP.len() + usize::from(!exact_listed);
+    let per_input = timed as u64 * (runs as u64 + 1) + 1 + filters.len() as u64;
+    let bar = ProgressBar::new(per_input * inputs.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} renders, {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+
+    let mut rows = Vec::new();
+    for input in &inputs {
+        bar.set_message(input.stem.clone());
+        // The box ground truth: exact at the default tolerance, timed as a method.
+        let (exact, exact_ms) = render_timed(input, &Method::Exact, &options, runs, &bar)?;
+        let check: Method = EXACT_CHECK.parse()?;
+        let check_img = crate::render(&input.scene, &check, &options)?;
+        bar.inc(1);
+        let mut truths: Vec<(Filter, String, Image)> = Vec::new();
+        for &f in &filters {
+            let (name, m) = filter_truth(f)?;
+            let img = crate::render(&input.scene, &m, &options)?;
+            bar.inc(1);
+            truths.push((f, name, img));
+        }
+        for (name, method) in &methods {
+            let (image, ms) = if *method == Method::Exact {
+                (exact.clone(), exact_ms)
+            } else {
+                render_timed(input, method, &options, runs, &bar)?
+            };
+            let (truth_name, truth) = match non_box_filter(method) {
+                None => ("exact", &exact),
+                Some(f) => {
+                    let (_, n, img) = truths.iter().find(|t| t.0 == f).expect("truth rendered");
+                    (n.as_str(), img)
+                }
+            };
+            rows.push(row(input, name.clone(), truth_name, &image, truth, ms));
+        }
+        rows.push(row(
+            input,
+            format!("exact vs {EXACT_CHECK}"),
+            EXACT_CHECK,
+            &exact,
+            &check_img,
+            exact_ms,
+        ));
+        for (tol, label) in SWEEP {
+            let opts = RenderOptions {
+                tolerance: tol,
+                ..options.clone()
+            };
+            let (image, ms) = render_timed(input, &Method::Exact, &opts, runs, &bar)?;
+            rows.push(row(
+                input,
+                format!("exact@{label}"),
+                "exact@1/1024",
+                &image,
+                &exact,
+                ms,
+            ));
+        }
+    }
+    bar.finish_and_clear();
+
+    let machine = Machine::detect();
+    let names: Vec<&str> = methods.iter().map(|(n, _)| n.as_str()).collect();
+    let dir = &config.out_dir;
+    let write = |file: &str, bytes: &[u8]| crate::output::write_atomically(&dir.join(file), bytes);
+    write("report.csv", table::csv(&rows).as_bytes())?;
+    let svg = plot::svg(&rows)?;
+    write("report.svg", svg.as_bytes())?;
+    let md = table::markdown(&rows, &names, &machine, runs, &command_line(config));
+    write("report.md", md.as_bytes())?;
+    Ok(rows)
+}
+
+/// The command that regenerates this report.
+fn command_line(config: &Config) -> String {
+    let mut s = String::from("prefilter report");
+    for i in &config.inputs {
+        s.push(' ');
+        s.push_str(&i.display().to_string());
+    }
+    s.push_str(&format!(
+        " --methods {} --runs {}",
+        config.methods, config.runs
+    ));
+    if let Some(w) = config.width {
+        s.push_str(&format!(" --width {w}"));
+    }
+    s.push_str(&format!(" -o {}", config.out_dir.display()));
+    s
+}
+
+/// Read and parse every input (the project's `svg-fixtures/*.svg` when none is given).
+fn read_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
+    let mut paths = paths.to_vec();
+    if paths.is_empty() {
+        let dir = Path::new("svg-fixtures");
+        let entries = std::fs::read_dir(dir).map_err(|e| {
+            Error::Io(format!(
+                "no inputs given and {} is unreadable: {e}",
+                dir.display()
+            ))
+        })?;
+        paths = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "svg"))
+            .collect();
+        paths.sort();
+    }
+    let mut out = Vec::new();
+    for path in paths {
+        let text = crate::svg::read_text(&path)?;
+        let doc =
+            crate::svg::parse(&text).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        if !doc.unsupported.is_empty() {
+            eprintln!(
+                "warning: {}: not supported yet, skipped: {}",
+                path.display(),
+                doc.unsupported.join(", ")
+            );
+        }
+        let stem = path.file_stem().map_or_else(
+            || path.display().to_string(),
+            |s| s.to_string_lossy().into(),
+        );
+        out.push(Input {
+            stem,
+            text,
+            scene: doc.scene,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+    }
+
+    #[test]
+    fn methods_parse_and_dedupe() {
+        let m = parse_methods("exact, point,exact").unwrap();
+        assert_eq!(m.len(), 2);
+        assert!(parse_methods("exact,nope").is_err());
+    }
+
+    #[test]
+    fn date_looks_like_a_date() {
+        let d = today_utc();
+        assert_eq!(d.len(), 10);
+        assert!(d.starts_with("20"));
+    }
+
+    #[test]
+    fn pattern_default_is_used_for_truth() {
+        let (name, m) = filter_truth(Filter::Cone).unwrap();
+        assert!(name.starts_with("supersample:"));
+        let default = crate::engine::Pattern::default();
+        assert!(matches!(m, Method::Supersample { pattern, .. } if pattern == default));
+    }
+}

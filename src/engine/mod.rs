@@ -94,4 +94,10 @@ pub trait CoverageEngine: Send {
 
     /// Replace `out` with the coverage of `region`.
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage);
+
+    /// Whether each pixel row's coverage depends on that row's edges alone (box-filter
+    /// engines), so a region may be rasterised in horizontal bands.
+    fn rows_independent(&self) -> bool {
+        false
+    }
 }

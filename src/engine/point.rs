@@ -18,6 +18,10 @@ impl CoverageEngine for PointEngine {
         "point".into()
     }
 
+    fn rows_independent(&self) -> bool {
+        true
+    }
+
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
         let edges = region.edges;

@@ -3,9 +3,9 @@
 //! composite).
 
 use crate::composite::{ColorSpace, Compositor, Image};
-use crate::edges::Edges;
+use crate::edges::{Edges, Line};
 use crate::engine::{
-    Coverage, CoverageEngine, ExactEngine, FillRegion, Filter, Pattern, PointEngine,
+    Cell, Coverage, CoverageEngine, ExactEngine, FillRegion, Filter, Pattern, PointEngine, Span,
     SupersampleEngine,
 };
 use crate::geometry::{flatten, Path, DEFAULT_TOLERANCE};
@@ -181,7 +181,21 @@ struct Worker<'a> {
     engine: Box<dyn CoverageEngine + 'a>,
     tolerance: f64,
     edges: Edges,
+    /// On worker threads: a second engine for the lower half of a large item.
+    split: Option<Split<'a>>,
 }
+
+/// Scratch for rasterising the two halves of one large item at once.
+struct Split<'a> {
+    engine: Box<dyn CoverageEngine + 'a>,
+    top: Edges,
+    bottom: Edges,
+    lower: Coverage,
+}
+
+/// Items with at least this many segments are cut in two bands rasterised in parallel
+/// (engines whose rows are independent only).
+const SPLIT_LINES: usize = 8192;
 
 impl<'a> Worker<'a> {
     fn new(engine: Box<dyn CoverageEngine + 'a>, width: u32, height: u32, tolerance: f64) -> Self {
@@ -189,6 +203,7 @@ impl<'a> Worker<'a> {
             engine,
             tolerance,
             edges: Edges::new(width, height),
+            split: None,
         }
     }
 
@@ -197,13 +212,43 @@ impl<'a> Worker<'a> {
         let canvas = DVec2::new(self.edges.width() as f64, self.edges.height() as f64);
         let outline = device_outline(shape, transform, self.tolerance, canvas);
         outline_edges(&outline.path, self.tolerance, &mut self.edges);
-        let region = FillRegion {
-            edges: &self.edges,
+        let region = |edges| FillRegion {
+            edges,
             rule: outline.rule,
             kind: outline.kind,
             transform: outline.transform,
         };
-        self.engine.fill(&region, out);
+        let (lo, hi) = self.edges.y_range().unwrap_or((0.0, 0.0));
+        match self.split.as_mut() {
+            Some(split)
+                if self.edges.lines().len() >= SPLIT_LINES
+                    && hi - lo >= 64.0
+                    && self.engine.rows_independent() =>
+            {
+                // Rows are independent: the bands give the same pixels as the whole, and
+                // translating by a whole row is exact in f64.
+                let mid = (0.5 * (lo + hi)).floor();
+                let (w, h) = (self.edges.width(), self.edges.height());
+                split.top.reset(w, mid as u32);
+                split.bottom.reset(w, h - mid as u32);
+                let shift = DVec2::new(0.0, mid);
+                for l in self.edges.lines() {
+                    split.top.push(*l);
+                    split.bottom.push(Line::new(l.p0 - shift, l.p1 - shift));
+                }
+                let (engine, top, bottom, lower) =
+                    (&mut self.engine, &split.top, &split.bottom, &mut split.lower);
+                let other = &mut split.engine;
+                rayon::join(
+                    || engine.fill(&region(top), out),
+                    || other.fill(&region(bottom), lower),
+                );
+                let dy = mid as u32;
+                out.cells.extend(lower.cells.iter().map(|c| Cell { y: c.y + dy, ..*c }));
+                out.spans.extend(lower.spans.iter().map(|s| Span { y: s.y + dy, ..*s }));
+            }
+            _ => self.engine.fill(&region(&self.edges), out),
+        }
     }
 }
 
@@ -239,6 +284,10 @@ impl CoverageEngine for BorrowedEngine<'_> {
         self.0.name()
     }
 
+    fn rows_independent(&self) -> bool {
+        self.0.rows_independent()
+    }
+
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         self.0.fill(region, out)
     }
@@ -261,7 +310,16 @@ pub fn render_parallel(
     let (w, h, scale) = canvas_size(scene, options)?;
     let mut compositor = Compositor::new(w, h, options.color_space);
     let workers: Vec<Mutex<Worker<'static>>> = (0..rayon::current_num_threads().max(1))
-        .map(|_| Mutex::new(Worker::new(make_engine(), w, h, options.tolerance)))
+        .map(|_| {
+            let mut worker = Worker::new(make_engine(), w, h, options.tolerance);
+            worker.split = Some(Split {
+                engine: make_engine(),
+                top: Edges::new(w, h),
+                bottom: Edges::new(w, h),
+                lower: Coverage::default(),
+            });
+            Mutex::new(worker)
+        })
         .collect();
     // Each batch's coverage goes into buffers reused two batches later.
     let rasterise = |batch: &[Command<'_>], out: &mut Vec<Coverage>| {

@@ -93,6 +93,10 @@ impl CoverageEngine for ExactEngine {
         "exact".into()
     }
 
+    fn rows_independent(&self) -> bool {
+        true
+    }
+
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
         let edges = region.edges;

@@ -236,16 +236,22 @@ impl<'a> Worker<'a> {
                     split.top.push(*l);
                     split.bottom.push(Line::new(l.p0 - shift, l.p1 - shift));
                 }
-                let (engine, top, bottom, lower) =
-                    (&mut self.engine, &split.top, &split.bottom, &mut split.lower);
+                let (engine, top, bottom, lower) = (
+                    &mut self.engine,
+                    &split.top,
+                    &split.bottom,
+                    &mut split.lower,
+                );
                 let other = &mut split.engine;
                 rayon::join(
                     || engine.fill(&region(top), out),
                     || other.fill(&region(bottom), lower),
                 );
                 let dy = mid as u32;
-                out.cells.extend(lower.cells.iter().map(|c| Cell { y: c.y + dy, ..*c }));
-                out.spans.extend(lower.spans.iter().map(|s| Span { y: s.y + dy, ..*s }));
+                out.cells
+                    .extend(lower.cells.iter().map(|c| Cell { y: c.y + dy, ..*c }));
+                out.spans
+                    .extend(lower.spans.iter().map(|s| Span { y: s.y + dy, ..*s }));
             }
             _ => self.engine.fill(&region(&self.edges), out),
         }

@@ -1,16 +1,70 @@
-//! Whole-scene rendering time at 1024 px wide: the exact engine (on all cores, and on one)
-//! against tiny-skia filling the same device-space outlines, in the same run. Parsing is
-//! outside the timed loop; rasterising, compositing and the canvas are inside it. `cargo run --release --example bench_ratios`
-//! prints the ratios from the results.
+//! Whole-scene rendering time at 1024 px wide, every method on every shared scene, with the
+//! competitors in the same run: tiny-skia and vello_cpu filling the same device-space
+//! outlines (curves included, strokes already outlined) in the same paint order. Parsing is
+//! outside the timed loop; outlining, rasterising, compositing and the canvas are inside it.
+//! `cargo run --release --example bench_ratios` prints the ratios from the results.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use glam::DVec2;
 use prefilter::reference::render_tiny_skia;
-use prefilter::render::render_with_engine;
-use prefilter::{ExactEngine, Method, RenderOptions};
+use prefilter::render::{canvas_size, device_outline, display_list, render_with_engine, Command};
+use prefilter::{ExactEngine, FillRule, Method, PathEl, RenderOptions, Scene};
 use std::hint::black_box;
 use std::time::Duration;
+use vello_cpu::kurbo::{BezPath, Point};
+use vello_cpu::peniko::Fill;
+use vello_cpu::{color, Pixmap, RenderContext, Resources};
 
 const SCENES: [&str; 3] = ["tiger", "paper", "material_design_icons"];
+
+/// The scene through vello_cpu: our device outlines, its rasteriser and compositor.
+fn render_vello_cpu(scene: &Scene, options: &RenderOptions, resources: &mut Resources) -> Pixmap {
+    let (w, h, scale) = canvas_size(scene, options).unwrap();
+    let mut ctx = RenderContext::new(w as u16, h as u16);
+    let canvas = DVec2::new(w as f64, h as f64);
+    let list = display_list(scene, scale);
+    // vello_cpu takes a layer's opacity when it is pushed; ours comes with the pop.
+    let mut opacity = vec![1.0; list.len()];
+    let mut open = Vec::new();
+    for (i, command) in list.iter().enumerate() {
+        match command {
+            Command::PushLayer => open.push(i),
+            Command::PopLayer(o) => opacity[open.pop().unwrap()] = *o,
+            Command::Draw { .. } => {}
+        }
+    }
+    for (i, command) in list.into_iter().enumerate() {
+        match command {
+            Command::PushLayer => ctx.push_opacity_layer(opacity[i]),
+            Command::PopLayer(_) => ctx.pop_layer(),
+            Command::Draw { shape, transform } => {
+                let outline = device_outline(shape, transform, options.tolerance, canvas);
+                let p = |v: DVec2| Point::new(v.x, v.y);
+                let mut path = BezPath::new();
+                for el in outline.path.elements() {
+                    match *el {
+                        PathEl::MoveTo(a) => path.move_to(p(a)),
+                        PathEl::LineTo(a) => path.line_to(p(a)),
+                        PathEl::QuadTo(c, a) => path.quad_to(p(c), p(a)),
+                        PathEl::CubicTo(c1, c2, a) => path.curve_to(p(c1), p(c2), p(a)),
+                        PathEl::Close => path.close_path(),
+                    }
+                }
+                let c = shape.color;
+                ctx.set_paint(color::AlphaColor::<color::Srgb>::new([c.r, c.g, c.b, c.a]));
+                ctx.set_fill_rule(match outline.rule {
+                    FillRule::NonZero => Fill::NonZero,
+                    FillRule::EvenOdd => Fill::EvenOdd,
+                });
+                ctx.fill_path(&path);
+            }
+        }
+    }
+    ctx.flush();
+    let mut pixmap = Pixmap::new(w as u16, h as u16);
+    ctx.render(&mut pixmap, resources);
+    pixmap
+}
 
 fn scenes(c: &mut Criterion) {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/fixtures/scenes");
@@ -28,15 +82,22 @@ fn scenes(c: &mut Criterion) {
             .sample_size(20)
             .warm_up_time(Duration::from_secs(1))
             .measurement_time(Duration::from_secs(4));
-        group.bench_function(BenchmarkId::from_parameter("exact"), |b| {
-            b.iter(|| prefilter::render(black_box(&scene), &Method::Exact, &options).unwrap())
-        });
+        for method in ["exact", "point", "supersample:16:box"] {
+            let m: Method = method.parse().unwrap();
+            group.bench_function(BenchmarkId::from_parameter(method), |b| {
+                b.iter(|| prefilter::render(black_box(&scene), &m, &options).unwrap())
+            });
+        }
         let mut engine = ExactEngine::new();
         group.bench_function(BenchmarkId::from_parameter("exact-1-thread"), |b| {
             b.iter(|| render_with_engine(black_box(&scene), &mut engine, &options).unwrap())
         });
         group.bench_function(BenchmarkId::from_parameter("tiny-skia"), |b| {
             b.iter(|| render_tiny_skia(black_box(&scene), &options).unwrap())
+        });
+        let mut resources = Resources::new();
+        group.bench_function(BenchmarkId::from_parameter("vello_cpu"), |b| {
+            b.iter(|| render_vello_cpu(black_box(&scene), &options, &mut resources))
         });
         group.finish();
     }

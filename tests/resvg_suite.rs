@@ -79,3 +79,55 @@ fn resvg_suite_matches_reference_pngs() {
         failures.join("\n")
     );
 }
+
+/// tiny-skia filling our own outlines, against the exact engine, over the whole suite: the
+/// difference is rasterising alone (tiny-skia's 4×4 supersampling against exact areas).
+/// Measured (2026-12-12): mean colour RMS in linear light 1.35e-3, worst 5.4e-3; at most
+/// 0.001% of a test's pixels off by more than 64/255. Bounds with margin: RMS ≤ 0.01 per
+/// test and at most 0.1% of pixels off.
+#[test]
+fn tiny_skia_distance_from_exact_is_bounded() {
+    let Some(dir) = common::shared_fixtures("resvg") else {
+        return;
+    };
+    let mut engine = ExactEngine::new();
+    let (mut worst_rms, mut worst_share) = ((0.0f64, String::new()), (0.0f64, String::new()));
+    let mut sum_rms = 0.0;
+    let files = common::svg_files(&dir);
+    for svg in &files {
+        let name = svg.strip_prefix(&dir).unwrap().display().to_string();
+        let (w, _, _) = common::load_png_premultiplied(&svg.with_extension("png"));
+        let doc = prefilter::svg::load(svg).unwrap();
+        let options = RenderOptions {
+            width: Some(w),
+            ..RenderOptions::default()
+        };
+        let exact = render_with_engine(&doc.scene, &mut engine, &options).unwrap();
+        let skia = prefilter::reference::render_tiny_skia(&doc.scene, &options).unwrap();
+        let errors = prefilter::metrics::compare_linear(&skia, &exact);
+        let share = common::share_of_pixels_off(&skia.data, &exact.data, THRESHOLD);
+        sum_rms += errors.rms;
+        if errors.rms > worst_rms.0 {
+            worst_rms = (errors.rms, name.clone());
+        }
+        if share > worst_share.0 {
+            worst_share = (share, name.clone());
+        }
+        assert!(errors.rms <= 0.01, "{name}: colour RMS {}", errors.rms);
+        assert!(
+            share <= 0.001,
+            "{name}: {:.3}% of pixels off",
+            share * 100.0
+        );
+    }
+    eprintln!(
+        "tiny-skia vs exact over {} tests: mean colour RMS {:.2e}, worst {:.2e} ({}); worst share \
+         off by > 64/255 {:.3}% ({})",
+        files.len(),
+        sum_rms / files.len() as f64,
+        worst_rms.0,
+        worst_rms.1,
+        worst_share.0 * 100.0,
+        worst_share.1
+    );
+}

@@ -21,7 +21,9 @@
 //! error |Σ exact − area| / area ≤ 1e-6 (for an empty truth: Σ exact ≤ 1e-6 px²). Cases with
 //! a wider bound give the reason in [`Bound::why`].
 
-use super::reference::{add_pixel_areas, coverage_overlay, shoelace, Contour, Pt, Rule};
+use super::reference::{
+    add_pixel_areas, coverage_overlay, coverage_slabs, shoelace, Contour, Pt, Rule,
+};
 use super::to_path;
 use glam::{DAffine2, DVec2};
 use prefilter::scene::{LineCap, LineJoin};
@@ -458,110 +460,6 @@ fn disjoint_areas(polys: &[Contour], w: usize, h: usize) -> Vec<f64> {
         add_pixel_areas(p, shoelace(p).signum(), w, h, &mut acc);
     }
     acc
-}
-
-/// Exact slab integration (the method of [`super::reference::coverage_slabs`]), with each
-/// slab's winding taken from the edges that reach the pixel row only: the same result, in
-/// time for polygons of tens of thousands of edges (the curves sampled by
-/// [`reference_polygons`]).
-fn coverage_slabs_rows(contours: &[Contour], rule: Rule, w: usize, h: usize) -> Vec<f64> {
-    let edges: Vec<(Pt, Pt)> = contours
-        .iter()
-        .flat_map(|c| (0..c.len()).map(move |i| (c[i], c[(i + 1) % c.len()])))
-        .filter(|(a, b)| a[1] != b[1])
-        .collect();
-    let x_at = |(a, b): (Pt, Pt), y: f64| a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
-    let y_lo = |e: &(Pt, Pt)| e.0[1].min(e.1[1]);
-    let y_hi = |e: &(Pt, Pt)| e.0[1].max(e.1[1]);
-    // Edges bucketed by the rows they reach.
-    let mut rows: Vec<Vec<(Pt, Pt)>> = vec![Vec::new(); h];
-    for e in &edges {
-        let r0 = y_lo(e).floor().max(0.0) as usize;
-        let r1 = (y_hi(e).ceil().max(0.0) as usize).min(h);
-        for row in rows.iter_mut().take(r1).skip(r0) {
-            row.push(*e);
-        }
-    }
-    let mut out = vec![0.0; w * h];
-    let (mut ys, mut xs) = (Vec::new(), Vec::<(f64, i64)>::new());
-    for (row, here) in rows.iter().enumerate() {
-        let (r0, r1) = (row as f64, (row + 1) as f64);
-        let here: Vec<(Pt, Pt)> = here
-            .iter()
-            .copied()
-            .filter(|e| y_hi(e) > r0 && y_lo(e) < r1)
-            .collect();
-        if here.is_empty() {
-            continue;
-        }
-        ys.clear();
-        ys.extend([r0, r1]);
-        for &e in &here {
-            ys.extend([e.0[1], e.1[1]]);
-            let (xa, xb) = (e.0[0].min(e.1[0]), e.0[0].max(e.1[0]));
-            let first = xa.ceil().max(0.0) as usize;
-            for bx in first..=w {
-                let bx = bx as f64;
-                if bx >= xb {
-                    break;
-                }
-                if xa < bx {
-                    ys.push(e.0[1] + (bx - e.0[0]) * (e.1[1] - e.0[1]) / (e.1[0] - e.0[0]));
-                }
-            }
-        }
-        // Crossings of two edges (x-sorted sweep would be faster; pairs are enough here).
-        for (i, &a) in here.iter().enumerate() {
-            for &b in &here[i + 1..] {
-                let lo = y_lo(&a).max(y_lo(&b));
-                let hi = y_hi(&a).min(y_hi(&b));
-                if hi <= lo {
-                    continue;
-                }
-                let f_lo = x_at(a, lo) - x_at(b, lo);
-                let f_hi = x_at(a, hi) - x_at(b, hi);
-                if (f_lo < 0.0 && f_hi > 0.0) || (f_lo > 0.0 && f_hi < 0.0) {
-                    ys.push(lo + (hi - lo) * (f_lo / (f_lo - f_hi)));
-                }
-            }
-        }
-        ys.retain(|&y| (r0..=r1).contains(&y));
-        ys.sort_by(f64::total_cmp);
-        ys.dedup();
-        for slab in ys.windows(2) {
-            let (ya, yb) = (slab[0], slab[1]);
-            let height = yb - ya;
-            if height <= 0.0 {
-                continue;
-            }
-            let mid = 0.5 * (ya + yb);
-            xs.clear();
-            for &e in &here {
-                if y_lo(&e) < mid && mid < y_hi(&e) {
-                    xs.push((x_at(e, mid), if e.1[1] > e.0[1] { 1 } else { -1 }));
-                }
-            }
-            xs.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut winding = 0;
-            for k in 0..xs.len().saturating_sub(1) {
-                winding += xs[k].1;
-                if !rule.inside(winding) {
-                    continue;
-                }
-                let (x0, x1) = (xs[k].0.max(0.0), xs[k + 1].0.min(w as f64));
-                if x1 <= x0 {
-                    continue;
-                }
-                for px in (x0.floor() as usize)..(x1.ceil() as usize).min(w) {
-                    let len = x1.min((px + 1) as f64) - x0.max(px as f64);
-                    if len > 0.0 {
-                        out[row * w + px] += height * len;
-                    }
-                }
-            }
-        }
-    }
-    out
 }
 
 /// i_overlay + clipping, with the area summed from the pixels.
@@ -1496,7 +1394,7 @@ fn collinear_spikes_evenodd() -> Case {
 fn curve_case(name: &'static str, what: &str, path: Path, rule: FillRule) -> Case {
     let mut case = Case::new(name, what, 32, 32);
     let polys = reference_polygons(&path);
-    let v = coverage_slabs_rows(&polys, rule_of(rule), 32, 32);
+    let v = coverage_slabs(&polys, rule_of(rule), 32, 32);
     case.truth = Truth::dense_summed(&v, "curves sampled at 8192 points each, exact slabs");
     case.path = path;
     case.style = Style::Fill(rule);

@@ -339,9 +339,11 @@ pub fn coverage_overlay_stats(
 // Reference 2: analytic scanline slabs with ray-crossing winding.
 
 /// Coverage of each pixel of a `w × h` canvas (row-major) by the region of `contours` where
-/// `rule` holds, by exact slab integration (reference 2 of the module docs).
+/// `rule` holds, by exact slab integration (reference 2 of the module docs): each pixel row is
+/// cut into slabs at every edge end, pixel column crossing and crossing of two edges, and a
+/// slab's winding comes from the edges that reach the row (only they cross its middle), so
+/// polygons of tens of thousands of edges stay quick.
 pub fn coverage_slabs(contours: &[Contour], rule: Rule, w: usize, h: usize) -> Vec<f64> {
-    // Every edge that is not horizontal (horizontal ones cross no horizontal line).
     let edges: Vec<(Pt, Pt)> = contours
         .iter()
         .flat_map(|c| (0..c.len()).map(move |i| (c[i], c[(i + 1) % c.len()])))
@@ -350,13 +352,20 @@ pub fn coverage_slabs(contours: &[Contour], rule: Rule, w: usize, h: usize) -> V
     let x_at = |(a, b): (Pt, Pt), y: f64| a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
     let y_lo = |e: &(Pt, Pt)| e.0[1].min(e.1[1]);
     let y_hi = |e: &(Pt, Pt)| e.0[1].max(e.1[1]);
-
+    // Edges bucketed by the rows they reach.
+    let mut rows: Vec<Vec<(Pt, Pt)>> = vec![Vec::new(); h];
+    for e in &edges {
+        let r0 = y_lo(e).floor().max(0.0) as usize;
+        let r1 = (y_hi(e).ceil().max(0.0) as usize).min(h);
+        for row in rows.iter_mut().take(r1).skip(r0) {
+            row.push(*e);
+        }
+    }
     let mut out = vec![0.0; w * h];
-    let mut ys = Vec::new();
-    let mut xs: Vec<(f64, i64)> = Vec::new();
-    for row in 0..h {
+    let (mut ys, mut xs) = (Vec::new(), Vec::<(f64, i64)>::new());
+    for (row, here) in rows.iter().enumerate() {
         let (r0, r1) = (row as f64, (row + 1) as f64);
-        let here: Vec<(Pt, Pt)> = edges
+        let here: Vec<(Pt, Pt)> = here
             .iter()
             .copied()
             .filter(|e| y_hi(e) > r0 && y_lo(e) < r1)
@@ -368,16 +377,19 @@ pub fn coverage_slabs(contours: &[Contour], rule: Rule, w: usize, h: usize) -> V
         ys.extend([r0, r1]);
         for &e in &here {
             ys.extend([e.0[1], e.1[1]]);
-            // Crossings with the vertical pixel boundaries, where clamping to [x, x+1] bends.
             let (xa, xb) = (e.0[0].min(e.1[0]), e.0[0].max(e.1[0]));
-            for bx in 0..=w {
+            let first = xa.ceil().max(0.0) as usize;
+            for bx in first..=w {
                 let bx = bx as f64;
-                if xa < bx && bx < xb {
+                if bx >= xb {
+                    break;
+                }
+                if xa < bx {
                     ys.push(e.0[1] + (bx - e.0[0]) * (e.1[1] - e.0[1]) / (e.1[0] - e.0[0]));
                 }
             }
         }
-        // Crossings of two edges: x_a(y) − x_b(y) is linear in y over the common y range.
+        // Crossings of two edges (x-sorted sweep would be faster; pairs are enough here).
         for (i, &a) in here.iter().enumerate() {
             for &b in &here[i + 1..] {
                 let lo = y_lo(&a).max(y_lo(&b));
@@ -403,7 +415,7 @@ pub fn coverage_slabs(contours: &[Contour], rule: Rule, w: usize, h: usize) -> V
             }
             let mid = 0.5 * (ya + yb);
             xs.clear();
-            for &e in &edges {
+            for &e in &here {
                 if y_lo(&e) < mid && mid < y_hi(&e) {
                     xs.push((x_at(e, mid), if e.1[1] > e.0[1] { 1 } else { -1 }));
                 }

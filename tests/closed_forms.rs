@@ -7,32 +7,10 @@ mod support;
 use prefilter::geometry::DEFAULT_TOLERANCE;
 use prefilter::{FillRule, Path};
 use proptest::prelude::*;
-use proptest::test_runner::TestCaseError;
 use support::reference::{pixel_areas, Contour};
-use support::{exact, exact_path, runner, storage_slack, Max};
+use support::{check_close, exact, exact_path, runner, Max};
 
 const RULES: [FillRule; 2] = [FillRule::NonZero, FillRule::EvenOdd];
-
-fn assert_close(
-    got: &[f64],
-    want: &[f64],
-    w: usize,
-    extra: f64,
-    what: &str,
-) -> Result<f64, TestCaseError> {
-    let mut worst: f64 = 0.0;
-    for (i, (&g, &t)) in got.iter().zip(want).enumerate() {
-        let d = (g - t).abs();
-        prop_assert!(
-            d <= storage_slack(t) + extra,
-            "{what}: pixel ({}, {}) = {g:.17}, expected {t:.17} (difference {d:.3e})",
-            i % w,
-            i / w
-        );
-        worst = worst.max(d);
-    }
-    Ok(worst)
-}
 
 // ---------------------------------------------------------------------------------------
 // Half-planes.
@@ -108,11 +86,11 @@ fn half_planes_at_many_angles_and_offsets() {
                 let got = exact(std::slice::from_ref(&quad), rule, W, W);
                 // The quad's corners, 1e3 px out, are rounded to ~1e-13 px: 1e-11 covers it.
                 let what = format!("θ = {theta}, c = {c}, {rule:?}");
-                worst = worst.max(assert_close(&got, &want, W, 1e-11, &what).unwrap());
+                worst = worst.max(check_close(&got, &want, W, 1e-11, &what).unwrap());
             }
         }
     }
-    println!("half-planes: max difference {worst:.3e}");
+    println!("half-planes: max difference beyond f32 storage rounding {worst:.3e}");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -167,13 +145,16 @@ fn axis_aligned_rectangles_at_fractional_positions() {
             for rule in RULES {
                 let got = exact_path(&path, rule, W, W, 1e-3);
                 let what = format!("[{x0}, {x1}] × [{y0}, {y1}] reversed {reverse}, {rule:?}");
-                let d = assert_close(&got, &want, W, 1e-12, &what)?;
+                let d = check_close(&got, &want, W, 1e-12, &what)?;
                 worst.see(d, String::new);
             }
             Ok(())
         })
         .unwrap();
-    println!("rectangles: max difference {:.3e}", worst.get());
+    println!(
+        "rectangles: max difference beyond f32 storage rounding {:.3e}",
+        worst.get()
+    );
 }
 
 #[test]
@@ -187,13 +168,16 @@ fn triangles_match_their_clipped_areas() {
             let want = pixel_areas(&tri, W, W);
             for rule in RULES {
                 let got = exact(std::slice::from_ref(&tri), rule, W, W);
-                let d = assert_close(&got, &want, W, 1e-12, &format!("{tri:?} {rule:?}"))?;
+                let d = check_close(&got, &want, W, 1e-12, &format!("{tri:?} {rule:?}"))?;
                 worst.see(d, String::new);
             }
             Ok(())
         })
         .unwrap();
-    println!("triangles: max difference {:.3e}", worst.get());
+    println!(
+        "triangles: max difference beyond f32 storage rounding {:.3e}",
+        worst.get()
+    );
 }
 
 // ---------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ use support::reference::{
     coverage_overlay, coverage_overlay_stats, coverage_slabs, pixel_areas, shoelace, Contour, Pt,
     Rule,
 };
-use support::{exact, exact_path, runner, storage_slack, Max};
+use support::{check_close, exact, exact_path, runner, storage_slack, Max};
 
 const RULES: [FillRule; 2] = [FillRule::NonZero, FillRule::EvenOdd];
 
@@ -59,29 +59,6 @@ fn rule_name(rule: FillRule) -> &'static str {
         FillRule::NonZero => "nonzero",
         FillRule::EvenOdd => "even-odd",
     }
-}
-
-/// Fails unless `got[i]` is within `storage_slack(want[i]) + extra` of `want[i]` everywhere;
-/// returns the largest difference beyond the storage rounding.
-fn check_close(
-    got: &[f64],
-    want: &[f64],
-    w: usize,
-    extra: f64,
-    what: &str,
-) -> Result<f64, TestCaseError> {
-    let mut worst: f64 = 0.0;
-    for (i, (&g, &t)) in got.iter().zip(want).enumerate() {
-        let d = (g - t).abs();
-        prop_assert!(
-            d <= storage_slack(t) + extra,
-            "{what}: pixel ({}, {}) is {g:.17}, expected {t:.17} (difference {d:.3e})",
-            i % w,
-            i / w
-        );
-        worst = worst.max(d - storage_slack(t)).max(0.0);
-    }
-    Ok(worst)
 }
 
 fn check_unit_interval(cov: &[f64]) -> Result<(), TestCaseError> {

@@ -8,7 +8,8 @@ pub mod run;
 
 use prefilter::render::coverage_map;
 use prefilter::{ExactEngine, FillRule, Path};
-use proptest::test_runner::{Config, TestRunner};
+use proptest::prop_assert;
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use reference::{Contour, Pt};
 use std::cell::{Cell, RefCell};
 use std::sync::OnceLock;
@@ -121,4 +122,27 @@ pub fn max_diff(a: &[f64], b: &[f64]) -> (usize, f64) {
         .map(|(x, y)| (x - y).abs())
         .enumerate()
         .fold((0, 0.0), |m, (i, d)| if d > m.1 { (i, d) } else { m })
+}
+
+/// Fails unless `got[i]` is within `storage_slack(want[i]) + extra` of `want[i]` everywhere;
+/// returns the largest difference beyond the storage rounding.
+pub fn check_close(
+    got: &[f64],
+    want: &[f64],
+    w: usize,
+    extra: f64,
+    what: &str,
+) -> Result<f64, TestCaseError> {
+    let mut worst: f64 = 0.0;
+    for (i, (&g, &t)) in got.iter().zip(want).enumerate() {
+        let d = (g - t).abs();
+        prop_assert!(
+            d <= storage_slack(t) + extra,
+            "{what}: pixel ({}, {}) is {g:.17}, expected {t:.17} (difference {d:.3e})",
+            i % w,
+            i / w
+        );
+        worst = worst.max(d - storage_slack(t)).max(0.0);
+    }
+    Ok(worst)
 }

@@ -16,7 +16,7 @@
 //! of an edge with pixel boundaries are computed at the shifted magnitude and round
 //! differently (about 1e-14 px); the test counts how often the values are bit-identical.
 
-mod support;
+use crate::support;
 
 use glam::{DAffine2, DVec2};
 use prefilter::{Color, ElementKind, FillRule, Method, RenderOptions, Scene, Shape, Style};

@@ -11,8 +11,8 @@
 //! scenes in `../shared/fixtures/scenes` (skipped with a message when missing, a failure
 //! when the `CI` variable is set).
 
-mod common;
-mod support;
+use crate::common;
+use crate::support;
 
 use prefilter::engine::PointEngine;
 use prefilter::render::render_with_engine;

@@ -11,7 +11,7 @@
 //! directories included) against resvg, whose f32 geometry cannot follow 1e15-scale input,
 //! and the million-segment case alone is 20 MB of text.
 
-mod support;
+use crate::support;
 
 use std::sync::OnceLock;
 use support::catalogue::{self, Case, Measured, CASES};
@@ -105,7 +105,7 @@ macro_rules! case_tests {
         )*
     };
 }
-for_each_stress_case!(case_tests);
+crate::for_each_stress_case!(case_tests);
 
 /// The SVG reader rebuilds each case's scene exactly: same path elements (bit for bit), same
 /// transform, style and colour. So the binary rasterises the API's geometry.

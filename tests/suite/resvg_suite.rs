@@ -6,7 +6,7 @@
 //! supersampling stay far below 64/255 at almost every edge pixel; wrong geometry (a missing
 //! shape, a wrong fill rule, a misplaced transform, a wrong colour) fails by a wide margin.
 
-mod common;
+use crate::common;
 
 use prefilter::render::render_with_engine;
 use prefilter::{ExactEngine, RenderOptions};

@@ -2,7 +2,7 @@
 //! and discs. Bounds are "the f32 rounding of the stored value (`storage_slack`) plus an
 //! f64 term"; see tests/exact_reference.rs.
 
-mod support;
+use crate::support;
 
 use prefilter::geometry::DEFAULT_TOLERANCE;
 use prefilter::{FillRule, Path};

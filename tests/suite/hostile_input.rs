@@ -15,7 +15,7 @@
 //! through every method (`exact`, `point`, `tiny-skia`, `resvg`), since the contract holds
 //! for each.
 
-mod support;
+use crate::support;
 
 use std::path::Path;
 use support::run::{self, Run};

@@ -8,7 +8,7 @@
 //! unless stated. If `Cell::value` becomes an `f64`, `storage_slack` shrinks to f64 rounding
 //! by itself and the bounds tighten with it.
 
-mod support;
+use crate::support;
 
 use prefilter::{FillRule, Path};
 use proptest::prelude::*;

@@ -2,7 +2,7 @@
 //! fixture's title states, exact pixel values where overlaps decide them, and agreement with
 //! resvg (an independent parser, stroker and rasteriser) under the resvg-suite tolerance.
 
-mod common;
+use crate::common;
 
 use prefilter::render::render_with_engine;
 use prefilter::{ExactEngine, Image, RenderOptions};

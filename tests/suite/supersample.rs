@@ -2,7 +2,7 @@
 //! engine (area coverage), closed-form filtered half-planes, the stated per-pixel error bound
 //! of stratified sampling, and the definitions of the filters and sample patterns.
 
-mod common;
+use crate::common;
 
 use prefilter::engine::{Filter, Pattern, SupersampleEngine};
 use prefilter::metrics::{compare, compare_coverage, compare_linear};

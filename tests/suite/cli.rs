@@ -1,7 +1,7 @@
 //! The command-line contract (DESIGN.md 5): outputs, exit statuses, one `error:` line, and no
 //! output file left behind on error.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

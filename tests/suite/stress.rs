@@ -6,7 +6,7 @@
 //! `stress_table` prints the measurements as a markdown table (run with `--nocapture`) and
 //! writes it to `target/stress-table.md`.
 
-mod support;
+use crate::support;
 
 use prefilter::edges::Edges;
 use prefilter::engine::{Coverage, CoverageEngine, FillRegion};
@@ -150,7 +150,7 @@ macro_rules! case_tests {
         )*
     };
 }
-for_each_stress_case!(case_tests);
+crate::for_each_stress_case!(case_tests);
 
 fn sci(v: f64) -> String {
     if v == 0.0 {

@@ -1,0 +1,24 @@
+//! The integration tests, in one binary (each test binary links resvg and tiny-skia again).
+//! Each module is one subject; `common` and `support` hold what they share.
+
+mod common;
+mod support;
+
+mod cli;
+mod closed_forms;
+mod compositing;
+mod determinism;
+mod exact_reference;
+mod fuzz_regressions;
+mod hostile_input;
+mod metrics;
+mod point_engine;
+mod properties;
+mod report;
+mod resvg_suite;
+mod stress;
+mod stress_svg;
+mod strokes;
+mod supersample;
+mod svg_fixtures;
+mod svg_input;

@@ -5,7 +5,7 @@
 
 use glam::{DAffine2, DVec2};
 use prefilter::pixmap::{PixmapMut, Rasterizer};
-use prefilter::scene::{LineCap, LineJoin};
+use prefilter::{LineCap, LineJoin};
 use prefilter::{Color, FillRule, Path, StrokeStyle};
 
 fn main() {

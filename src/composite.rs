@@ -6,8 +6,9 @@
 //! their own, which is then composited with the group's opacity as a whole (SVG semantics:
 //! overlaps inside the group do not show through each other).
 
-use crate::engine::Coverage;
+use crate::coverage::Coverage;
 use crate::scene::Color;
+use std::ops::Range;
 
 /// Where blending happens.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -76,47 +77,65 @@ impl Dirty {
     }
 }
 
-/// A stack of layers over one canvas; layer 0 is the output.
+/// A stack of layers over a band of rows of the canvas; layer 0 is the output.
 ///
-/// Layer buffers are allocated once per nesting depth and reused; only the rectangle a
-/// layer's content touched is composited and cleared, so a group costs its own extent.
+/// The compositor draws into rows `rows` of a `width`-wide image, whose pixels it borrows
+/// (`base`, row-major, `rows.len()` rows). Group layers cover the same band, are allocated
+/// once per nesting depth and reused; only the rectangle a layer's content touched is
+/// composited and cleared, so a group costs its own extent.
 #[derive(Debug)]
-pub struct Compositor {
+pub struct Compositor<'a> {
     width: u32,
-    height: u32,
+    rows: Range<u32>,
     space: ColorSpace,
+    base: &'a mut [[f32; 4]],
     layers: Vec<(Vec<[f32; 4]>, Dirty)>,
     depth: usize,
 }
 
-impl Compositor {
-    /// A transparent canvas. The caller checks the size limit before this allocates.
-    pub fn new(width: u32, height: u32, space: ColorSpace) -> Self {
-        let n = width as usize * height as usize;
+impl<'a> Compositor<'a> {
+    /// A compositor over the pixels `base` of rows `rows` of a `width`-wide canvas, which it
+    /// composites onto (start with transparent pixels for a new image).
+    pub fn new(base: &'a mut [[f32; 4]], width: u32, rows: Range<u32>, space: ColorSpace) -> Self {
+        assert_eq!(base.len(), width as usize * rows.len(), "band size");
         Compositor {
             width,
-            height,
+            rows,
             space,
-            layers: vec![(vec![[0.0; 4]; n], Dirty::EMPTY)],
+            base,
+            layers: Vec::new(),
             depth: 0,
         }
+    }
+
+    /// Bytes the group layers hold.
+    pub fn layer_bytes(&self) -> usize {
+        self.layers.iter().map(|(l, _)| l.len() * 16).sum()
+    }
+
+    /// Bytes one more layer would take (the band's size).
+    pub fn band_bytes(&self) -> usize {
+        self.base.len() * 16
     }
 
     /// Start a group layer.
     pub fn push_layer(&mut self) {
         self.depth += 1;
-        if self.layers.len() <= self.depth {
-            let n = self.width as usize * self.height as usize;
-            self.layers.push((vec![[0.0; 4]; n], Dirty::EMPTY));
+        if self.layers.len() < self.depth {
+            self.layers
+                .push((vec![[0.0; 4]; self.base.len()], Dirty::EMPTY));
         }
     }
 
     /// Composite the top layer onto the one below with `opacity`, and clear it.
     pub fn pop_layer(&mut self, opacity: f32) {
         assert!(self.depth > 0, "pop_layer without push_layer");
-        let (below, top) = self.layers.split_at_mut(self.depth);
+        let (below, top) = self.layers.split_at_mut(self.depth - 1);
         let (src, dirty) = &mut top[0];
-        let (dst, dst_dirty) = &mut below[self.depth - 1];
+        let (dst, dst_dirty) = match below.last_mut() {
+            Some((layer, dirty)) if self.depth > 1 => (&mut layer[..], Some(dirty)),
+            _ => (&mut self.base[..], None),
+        };
         let w = self.width as usize;
         for y in dirty.y0..dirty.y1 {
             let row = y as usize * w;
@@ -125,26 +144,37 @@ impl Compositor {
                 over(d, s.map(|v| v * opacity));
                 *s = [0.0; 4];
             }
-            dst_dirty.add(dirty.x0, dirty.x1, y);
+        }
+        if let Some(dst_dirty) = dst_dirty {
+            if dirty.y0 < dirty.y1 {
+                dst_dirty.add(dirty.x0, dirty.x1, dirty.y0);
+                dst_dirty.add(dirty.x0, dirty.x1, dirty.y1 - 1);
+            }
         }
         *dirty = Dirty::EMPTY;
         self.depth -= 1;
     }
 
-    /// Composite a solid colour through `coverage` onto the top layer.
+    /// Composite a solid colour through `coverage` (cells and spans in the compositor's
+    /// rows, absolute y) onto the top layer.
     pub fn fill(&mut self, coverage: &Coverage, color: Color) {
-        let paint = self.premultiplied(color);
+        let paint = premultiplied(color, self.space);
         let w = self.width as usize;
-        let (layer, dirty) = &mut self.layers[self.depth];
+        let y0 = self.rows.start;
+        let (layer, dirty) = match self.depth {
+            0 => (&mut self.base[..], None),
+            d => {
+                let (layer, dirty) = &mut self.layers[d - 1];
+                (&mut layer[..], Some(dirty))
+            }
+        };
         for c in &coverage.cells {
-            over(
-                &mut layer[c.y as usize * w + c.x as usize],
-                paint.map(|v| v * c.value),
-            );
+            let at = (c.y - y0) as usize * w + c.x as usize;
+            over(&mut layer[at], paint.map(|v| v * c.value));
         }
         for s in &coverage.spans {
             let src = paint.map(|v| v * s.value);
-            let row = &mut layer[s.y as usize * w..][s.x0 as usize..s.x1 as usize];
+            let row = &mut layer[(s.y - y0) as usize * w..][s.x0 as usize..s.x1 as usize];
             if src[3] >= 1.0 {
                 // Opaque: source-over is a copy.
                 row.fill(src);
@@ -153,48 +183,42 @@ impl Compositor {
             }
         }
         // Group layers composite only what was drawn; the base layer needs no bounds.
-        if self.depth > 0 {
+        if let Some(dirty) = dirty {
             for c in &coverage.cells {
-                dirty.add(c.x, c.x + 1, c.y);
+                dirty.add(c.x, c.x + 1, c.y - y0);
             }
             for s in &coverage.spans {
-                dirty.add(s.x0, s.x1, s.y);
+                dirty.add(s.x0, s.x1, s.y - y0);
             }
         }
     }
 
-    /// The finished image, encoded as sRGB.
-    pub fn finish(mut self) -> Image {
+    /// Close any open layer and encode the band as sRGB.
+    pub fn finish(mut self) {
         while self.depth > 0 {
             self.pop_layer(1.0);
         }
-        let (mut data, _) = self.layers.swap_remove(0);
         if self.space == ColorSpace::Linear {
-            for p in &mut data {
+            for p in self.base.iter_mut() {
                 *p = linear_to_srgb_premultiplied(*p);
             }
         }
-        Image {
-            width: self.width,
-            height: self.height,
-            data,
-        }
-    }
-
-    /// The paint colour, premultiplied, in the blending space.
-    fn premultiplied(&self, c: Color) -> [f32; 4] {
-        let a = c.a.clamp(0.0, 1.0);
-        let decode = |v: f32| match self.space {
-            ColorSpace::Srgb => v.clamp(0.0, 1.0),
-            ColorSpace::Linear => srgb_to_linear(v.clamp(0.0, 1.0)),
-        };
-        [decode(c.r) * a, decode(c.g) * a, decode(c.b) * a, a]
     }
 }
 
-/// Source-over of premultiplied `src` onto `dst`.
+/// The paint colour, premultiplied, in the blending space.
+pub fn premultiplied(c: Color, space: ColorSpace) -> [f32; 4] {
+    let a = c.a.clamp(0.0, 1.0);
+    let decode = |v: f32| match space {
+        ColorSpace::Srgb => v.clamp(0.0, 1.0),
+        ColorSpace::Linear => srgb_to_linear(v.clamp(0.0, 1.0)),
+    };
+    [decode(c.r) * a, decode(c.g) * a, decode(c.b) * a, a]
+}
+
+/// Source-over of premultiplied `src` onto `dst`: `dst ← src + (1 − src_a)·dst`.
 #[inline(always)]
-fn over(dst: &mut [f32; 4], src: [f32; 4]) {
+pub fn over(dst: &mut [f32; 4], src: [f32; 4]) {
     let k = 1.0 - src[3];
     for i in 0..4 {
         dst[i] = src[i] + k * dst[i];

@@ -10,58 +10,13 @@
 //! Split points are computed from the segment's own end points (never by stepping), and a
 //! split on a boundary lands exactly on it, so the pieces of one segment join without gaps.
 
+pub use crate::geometry::{Line, LineSink};
+use crate::geometry::{x_at, y_at};
 use glam::DVec2;
-
-/// A directed line segment in device pixels (y down). Its direction carries the winding:
-/// a segment going down (`p1.y > p0.y`) adds +1 to the winding of points to its right.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Line {
-    pub p0: DVec2,
-    pub p1: DVec2,
-}
-
-impl Line {
-    /// The segment from `p0` to `p1`.
-    pub fn new(p0: DVec2, p1: DVec2) -> Self {
-        Line { p0, p1 }
-    }
-
-    /// The point with the given `y` on the segment's supporting line (segment not
-    /// horizontal), clamped to the segment's x range against rounding.
-    fn x_at(&self, y: f64) -> f64 {
-        let t = (y - self.p0.y) / (self.p1.y - self.p0.y);
-        let x = self.p0.x + t * (self.p1.x - self.p0.x);
-        x.clamp(self.p0.x.min(self.p1.x), self.p0.x.max(self.p1.x))
-    }
-
-    /// The `y` where the segment (not vertical) crosses `x`, clamped likewise.
-    fn y_at(&self, x: f64) -> f64 {
-        let t = (x - self.p0.x) / (self.p1.x - self.p0.x);
-        let y = self.p0.y + t * (self.p1.y - self.p0.y);
-        y.clamp(self.p0.y.min(self.p1.y), self.p0.y.max(self.p1.y))
-    }
-}
 
 /// Beyond this coordinate magnitude (px) a segment is halved before it is clipped: f64's step
 /// there is 1.5e-8 px.
 const FAR: f64 = (1u64 << 26) as f64;
-
-/// Where flattening puts its segments.
-pub trait LineSink {
-    fn push_line(&mut self, line: Line);
-
-    /// The rectangle `(min, max)` the sink clips to, if any: curves entirely outside it
-    /// need not be flattened finely.
-    fn clip_rect(&self) -> Option<(DVec2, DVec2)> {
-        None
-    }
-}
-
-impl LineSink for Vec<Line> {
-    fn push_line(&mut self, line: Line) {
-        self.push(line);
-    }
-}
 
 impl LineSink for Edges {
     /// Clip and keep.
@@ -202,14 +157,14 @@ impl Edges {
         let mut b = p1;
         if p0.y != p1.y {
             if a.y < 0.0 {
-                a = DVec2::new(line.x_at(0.0), 0.0);
+                a = DVec2::new(x_at(line.p0, line.p1, 0.0), 0.0);
             } else if a.y > h {
-                a = DVec2::new(line.x_at(h), h);
+                a = DVec2::new(x_at(line.p0, line.p1, h), h);
             }
             if b.y < 0.0 {
-                b = DVec2::new(line.x_at(0.0), 0.0);
+                b = DVec2::new(x_at(line.p0, line.p1, 0.0), 0.0);
             } else if b.y > h {
-                b = DVec2::new(line.x_at(h), h);
+                b = DVec2::new(x_at(line.p0, line.p1, h), h);
             }
         }
         self.push_x_clipped(Line::new(a, b), w);
@@ -231,7 +186,7 @@ impl Edges {
         }
         for x in crossings {
             if (p0.x - x) * (p1.x - x) < 0.0 {
-                cuts[n] = Some(DVec2::new(x, line.y_at(x)));
+                cuts[n] = Some(DVec2::new(x, y_at(line.p0, line.p1, x)));
                 n += 1;
             }
         }

@@ -6,7 +6,7 @@
 use crate::engine::ExactEngine;
 use crate::geometry::Path;
 use crate::pixmap::{Pixmap, Rasterizer};
-use crate::render::{coverage_map, render_with_engine, RenderOptions};
+use crate::pipeline::{coverage_map, render_with_engine, RenderOptions};
 use crate::scene::{Color, FillRule};
 use glam::{DAffine2, DVec2};
 

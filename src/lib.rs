@@ -4,31 +4,55 @@
 //! count of point samples. The pipeline runs in one direction, one module per stage:
 //!
 //! ```text
-//! Scene ─> geometry (f64 transform, stroke, flatten) ─> edges (clipped lines)
-//!       ─> engine (sparse coverage: cells and spans) ─> composite (premultiplied) ─> output
+//! Scene ─> geometry (f64 transform; primitives; stroke, flatten) ─> edges (clipped lines)
+//!       ─> engine (sparse coverage: cells and spans, band by band) ─> composite ─> output
 //! ```
-pub mod composite;
+//!
+//! Dependencies point one way: `geometry ← scene ← edges ← coverage ← engine ← composite ←
+//! pipeline ← {methods, pixmap, reference} ← report, cli`.
+//!
+//! ```
+//! use prefilter::{Color, FillRule, Method, Path, RenderOptions, Scene, Shape};
+//!
+//! let mut scene = Scene::new(32.0, 32.0);
+//! scene.push(Shape::fill(Path::circle(16.0, 16.0, 10.0), FillRule::NonZero, Color::BLACK));
+//! let image = prefilter::render(&scene, &Method::exact(), &RenderOptions::default()).unwrap();
+//! assert_eq!(image.pixel(16, 16), [0.0, 0.0, 0.0, 1.0]);
+//! ```
+#![warn(missing_docs)]
+
+mod composite;
+mod coverage;
+mod error;
+mod geometry;
+mod interop;
+mod scene;
+
 pub mod edges;
 pub mod engine;
-pub mod error;
 #[doc(hidden)]
 pub mod fuzzing;
-pub mod geometry;
+pub mod methods;
 pub mod metrics;
 pub mod output;
+pub mod pipeline;
 pub mod pixmap;
 #[cfg(feature = "tiny-skia")]
 pub mod reference;
-pub mod render;
 #[cfg(all(feature = "cli", feature = "tiny-skia"))]
 pub mod report;
-pub mod scene;
 #[cfg(feature = "svg")]
 pub mod svg;
 
-pub use composite::{ColorSpace, Image};
+pub use composite::{linear_to_srgb, srgb_to_linear, ColorSpace, Compositor, Image};
+pub use coverage::{Cell, Coverage, Span};
 pub use engine::{CoverageEngine, ExactEngine};
 pub use error::{Error, Result};
-pub use geometry::{Path, PathEl};
-pub use render::{render, Method, RenderOptions, MAX_CANVAS_PIXELS};
-pub use scene::{Color, ElementKind, FillRule, Group, Node, Scene, Shape, StrokeStyle, Style};
+pub use geometry::{
+    circle_of, flatten, rect_of, stroke_outline, ActiveSegments, FillRule, Line, LineCap,
+    LineJoin, LineSink, Path, PathEl, Primitive, PrimitiveKind, Segment, StrokeStyle, Style,
+    DEFAULT_TOLERANCE,
+};
+pub use methods::{render, render_document, Method};
+pub use pipeline::{RenderOptions, MAX_CANVAS_PIXELS};
+pub use scene::{Color, ElementKind, Group, Node, Scene, Shape};

@@ -8,9 +8,7 @@
 //! Exit status: 0 on success, 1 with one `error: …` line for bad input, 2 for usage errors.
 
 use clap::{Parser, Subcommand};
-use prefilter::composite::ColorSpace;
-use prefilter::geometry::DEFAULT_TOLERANCE;
-use prefilter::{Method, RenderOptions};
+use prefilter::{ColorSpace, Method, RenderOptions, DEFAULT_TOLERANCE};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -34,8 +32,8 @@ enum Command {
         /// Output file: .png or .npy.
         #[arg(short, long)]
         output: PathBuf,
-        /// exact (default), point, tiny-skia or resvg.
-        #[arg(short, long, default_value = "exact")]
+        /// The rendering method (see the list below).
+        #[arg(short, long, default_value = "exact", long_help = prefilter::methods::help())]
         method: String,
         /// Output width in pixels; the height follows the aspect ratio.
         #[arg(long)]
@@ -133,10 +131,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                     doc.unsupported.join(", ")
                 );
             }
-            let image = match method {
-                Method::Resvg => prefilter::reference::render_resvg(&text, &doc.scene, &options)?,
-                m => prefilter::render(&doc.scene, &m, &options)?,
-            };
+            let image = prefilter::render_document(&text, &doc.scene, &method, &options)?;
             prefilter::output::write(&image, &output, png16)
         }
         Command::Report {

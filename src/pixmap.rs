@@ -16,12 +16,14 @@
 //! assert_eq!(pixmap.pixel(0, 15), [0, 0, 0, 0]);
 //! ```
 
+use crate::composite::{over, premultiplied};
+use crate::coverage::Coverage;
 use crate::edges::Edges;
-use crate::engine::{Coverage, CoverageEngine, ExactEngine, FillRegion};
-use crate::geometry::{stroke_outline, Path, DEFAULT_TOLERANCE};
-use crate::render::{canvas_in_user_space, outline_edges, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
-use crate::scene::{Color, ElementKind, FillRule, StrokeStyle};
-use crate::{Error, Result};
+use crate::engine::{CoverageEngine, ExactEngine, FillRegion, PrimitiveRegion};
+use crate::geometry::{flatten, FillRule, Path, Primitive, StrokeStyle, Style, DEFAULT_TOLERANCE};
+use crate::pipeline::{outline, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
+use crate::scene::Color;
+use crate::{ColorSpace, Error, Result};
 use glam::{DAffine2, DVec2};
 
 /// A premultiplied RGBA8 image owned by the crate.
@@ -125,19 +127,18 @@ impl<'a> PixmapMut<'a> {
         })
     }
 
-    /// Source-over of `color` through `coverage`, rounding once per channel.
+    /// Source-over of `color` through `coverage` (the compositor's [`over`]), rounding once
+    /// per channel.
     fn blend(&mut self, coverage: &Coverage, color: Color) {
-        let a = color.a.clamp(0.0, 1.0);
-        let paint = [color.r * a, color.g * a, color.b * a, a].map(|v| v.clamp(0.0, 1.0) * 255.0);
+        let paint = premultiplied(color, ColorSpace::Srgb);
         let stride = self.stride;
         let mut put = |x: u32, y: u32, value: f32| {
             let i = y as usize * stride + x as usize * 4;
             let px = &mut self.data[i..i + 4];
-            let k = 1.0 - paint[3] * value / 255.0;
+            let mut dst = [0, 1, 2, 3].map(|c| px[c] as f32 / 255.0);
+            over(&mut dst, paint.map(|v| v * value));
             for c in 0..4 {
-                px[c] = (paint[c] * value + k * px[c] as f32)
-                    .round()
-                    .clamp(0.0, 255.0) as u8;
+                px[c] = (dst[c] * 255.0).round().clamp(0.0, 255.0) as u8;
             }
         };
         for c in &coverage.cells {
@@ -200,8 +201,7 @@ impl Rasterizer {
         rule: FillRule,
         transform: DAffine2,
     ) {
-        let device = path.transformed(&transform);
-        self.fill_device(target, &device, color, rule, transform);
+        self.draw(target, path, &Style::Fill(rule), color, transform);
     }
 
     /// Stroke `path` with `style` (in the path's units), mapped by `transform`.
@@ -213,38 +213,43 @@ impl Rasterizer {
         style: &StrokeStyle,
         transform: DAffine2,
     ) {
-        let m = transform.matrix2;
-        let scale = m.x_axis.length().max(m.y_axis.length());
-        if !(scale > 0.0 && scale.is_finite()) {
-            return;
-        }
-        let canvas = DVec2::new(target.width as f64, target.height as f64);
-        let visible = canvas_in_user_space(transform, canvas);
-        let outline = stroke_outline(path, style, 0.5 * self.tolerance / scale, visible);
-        let device = outline.transformed(&transform);
-        self.fill_device(target, &device, color, FillRule::NonZero, transform);
+        self.draw(target, path, &Style::Stroke(style.clone()), color, transform);
     }
 
-    fn fill_device(
+    /// The one route of both: the primitive when the engine claims it, else the outline.
+    fn draw(
         &mut self,
         target: &mut PixmapMut<'_>,
-        device: &Path,
+        path: &Path,
+        style: &Style,
         color: Color,
-        rule: FillRule,
         transform: DAffine2,
     ) {
-        if !device.is_finite() {
+        let (w, h) = (target.width, target.height);
+        if !transform.is_finite() || transform.matrix2.determinant() == 0.0 {
             return;
         }
-        self.edges.reset(target.width, target.height);
-        outline_edges(device, self.tolerance, &mut self.edges);
-        let region = FillRegion {
-            edges: &self.edges,
-            rule,
-            kind: ElementKind::Path,
-            transform,
-        };
-        self.engine.fill(&region, &mut self.coverage);
+        let claimed = Primitive::recognise(path, style, transform)
+            .filter(|p| self.engine.claims(p.kind()));
+        if let Some(primitive) = claimed {
+            let region = PrimitiveRegion {
+                primitive,
+                width: w,
+                height: h,
+                rows: 0..h,
+            };
+            self.engine.fill_primitive(&region, &mut self.coverage);
+        } else {
+            let canvas = DVec2::new(w as f64, h as f64);
+            let outline = outline(path, style, transform, self.tolerance, canvas);
+            if !outline.path.is_finite() {
+                return;
+            }
+            self.edges.reset(w, h);
+            flatten(&outline.path, self.tolerance, &mut self.edges);
+            let region = FillRegion::whole(&self.edges, outline.rule);
+            self.engine.fill(&region, &mut self.coverage);
+        }
         target.blend(&self.coverage, color);
     }
 }

@@ -5,11 +5,10 @@
 //! which is all tiny-skia takes) in the same paint order with the same group layers, so a
 //! difference between it and `exact` comes from rasterising alone.
 
-use crate::composite::{ColorSpace, Image};
-use crate::edges::{Line, LineSink};
-use crate::geometry::{flatten, Path, PathEl};
-use crate::render::{canvas_size, device_outline, display_list, Command, RenderOptions};
-use crate::scene::{Color, FillRule, Scene};
+use crate::geometry::{flatten, FillRule, Line, LineSink, Path, PathEl};
+use crate::pipeline::{canvas_size, device_outline, display_list, Command, RenderOptions};
+use crate::scene::{Color, Scene};
+use crate::{ColorSpace, Image};
 use crate::{Error, Result};
 use glam::DVec2;
 use tiny_skia as sk;

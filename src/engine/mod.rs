@@ -1,8 +1,41 @@
-//! Coverage engines: from the clipped edges of one fill region to sparse coverage.
+//! Coverage engines: from one draw item (its clipped edges, or a primitive it claims) to
+//! sparse [`Coverage`].
 //!
-//! Every engine implements [`CoverageEngine`]; a new engine is one new file here. Engines
-//! write [`Coverage`]: partial cells as values and interior runs as spans, so the work that
-//! follows (compositing) is proportional to the edges and spans, never to the canvas.
+//! Every engine implements [`CoverageEngine`]. The pipeline hands it one band of rows at a
+//! time ([`FillRegion::rows`]); an engine writes only cells and spans in those rows, and the
+//! same values whichever band they are asked for, so bands can be rendered on any thread in
+//! any order and the image is the same for every thread count.
+//!
+//! # Adding an engine
+//!
+//! One new file here with the engine and its `CoverageEngine` impl, then one line in the
+//! method registry (`src/methods.rs`) that names it, gives its spec syntax and parses its
+//! arguments. The command line's help, `report` (which picks the ground truth from
+//! [`CoverageEngine::filter`]) and the engine contract suite (`tests/suite/contract.rs`)
+//! read the registry, so nothing else changes.
+//!
+//! ```
+//! use prefilter::engine::{CoverageEngine, FillRegion};
+//! use prefilter::{Coverage, Span};
+//!
+//! /// Everything the region's rows reach is covered: a (useless) engine in ten lines.
+//! #[derive(Clone, Default)]
+//! struct Everything;
+//!
+//! impl CoverageEngine for Everything {
+//!     fn name(&self) -> String {
+//!         "everything".into()
+//!     }
+//!     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
+//!         out.clear();
+//!         let x1 = region.width;
+//!         out.spans.extend(region.rows.clone().map(|y| Span { x0: 0, x1, y, value: 1.0 }));
+//!     }
+//!     fn fork(&self) -> Box<dyn CoverageEngine> {
+//!         Box::new(self.clone())
+//!     }
+//! }
+//! ```
 
 mod exact;
 mod point;
@@ -12,92 +45,104 @@ pub use exact::ExactEngine;
 pub use point::PointEngine;
 pub use supersample::{Filter, Pattern, SupersampleEngine};
 
+use crate::coverage::Coverage;
 use crate::edges::Edges;
-use crate::scene::{ElementKind, FillRule};
-use glam::DAffine2;
+use crate::geometry::{FillRule, Line, Primitive, PrimitiveKind};
+use std::ops::Range;
 
-/// One region to fill: its device-space edges, the fill rule, and what it came from.
-#[derive(Clone, Copy, Debug)]
+/// One region to fill: its device-space segments clipped to the canvas, the fill rule, and
+/// the rows to produce.
+#[derive(Clone, Debug)]
 pub struct FillRegion<'a> {
-    pub edges: &'a Edges,
+    /// The region's segments, clipped to the `width × height` canvas (see
+    /// [`crate::edges`]). Only segments that reach [`FillRegion::rows`] (widened by the
+    /// engine's [`CoverageEngine::reach`]) need be present.
+    pub lines: &'a [Line],
+    /// Canvas width in pixels.
+    pub width: u32,
+    /// Canvas height in pixels.
+    pub height: u32,
+    /// Which points are inside.
     pub rule: FillRule,
-    /// The element kind, with parameters in user units (engines with closed forms use it).
-    pub kind: ElementKind,
-    /// User space to device pixels.
-    pub transform: DAffine2,
+    /// The pixel rows to write, within `0..height`.
+    pub rows: Range<u32>,
 }
 
-/// A pixel with partial coverage.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Cell {
-    pub x: u32,
-    pub y: u32,
-    /// Filtered coverage in [0, 1].
-    pub value: f32,
-}
-
-/// A run of pixels `x0..x1` in row `y` with one coverage value.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Span {
-    pub x0: u32,
-    pub x1: u32,
-    pub y: u32,
-    pub value: f32,
-}
-
-/// Sparse coverage of one region. A pixel appears at most once, in a cell or in a span;
-/// pixels in neither have coverage 0.
-#[derive(Clone, Debug, Default)]
-pub struct Coverage {
-    pub cells: Vec<Cell>,
-    pub spans: Vec<Span>,
-}
-
-impl Coverage {
-    /// Forget all cells and spans, keeping the allocations.
-    pub fn clear(&mut self) {
-        self.cells.clear();
-        self.spans.clear();
-    }
-
-    /// The coverage as a dense row-major `width × height` array (for tests and metrics).
-    pub fn to_dense(&self, width: u32, height: u32) -> Vec<f64> {
-        let mut out = vec![0.0; width as usize * height as usize];
-        let at = |x: u32, y: u32| y as usize * width as usize + x as usize;
-        for c in &self.cells {
-            out[at(c.x, c.y)] = c.value as f64;
+impl<'a> FillRegion<'a> {
+    /// All of `edges` on their whole canvas.
+    pub fn whole(edges: &'a Edges, rule: FillRule) -> Self {
+        FillRegion {
+            lines: edges.lines(),
+            width: edges.width(),
+            height: edges.height(),
+            rule,
+            rows: 0..edges.height(),
         }
-        for s in &self.spans {
-            for x in s.x0..s.x1 {
-                out[at(x, s.y)] = s.value as f64;
-            }
-        }
-        out
     }
 
-    /// The sum of coverage over all pixels: the filtered area in px².
-    pub fn total(&self) -> f64 {
-        let cells: f64 = self.cells.iter().map(|c| c.value as f64).sum();
-        let spans: f64 = self
-            .spans
-            .iter()
-            .map(|s| s.value as f64 * (s.x1 - s.x0) as f64)
-            .sum();
-        cells + spans
+    /// The smallest and largest y of the segments, or `None` when there are none.
+    pub fn y_range(&self) -> Option<(f64, f64)> {
+        let mut it = self.lines.iter().flat_map(|l| [l.p0.y, l.p1.y]);
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), y| (lo.min(y), hi.max(y))))
     }
+}
+
+/// A primitive to draw in a band of rows of a `width × height` canvas.
+#[derive(Clone, Debug)]
+pub struct PrimitiveRegion {
+    /// The primitive, in device pixels (not clipped).
+    pub primitive: Primitive,
+    /// Canvas width in pixels.
+    pub width: u32,
+    /// Canvas height in pixels.
+    pub height: u32,
+    /// The pixel rows to write.
+    pub rows: Range<u32>,
 }
 
 /// A coverage engine: computes the filtered coverage of fill regions.
-pub trait CoverageEngine: Send {
+///
+/// Contract (checked for every registered engine by the contract suite): values in
+/// `[0, 1]`; cells and spans disjoint, inside the canvas and inside the requested rows;
+/// the same values for a pixel whichever band it is asked in; deterministic; a primitive it
+/// claims gives what the general route gives for the same item, within the engine's stated
+/// bound.
+pub trait CoverageEngine: Send + Sync {
     /// The method name as the command line spells it.
     fn name(&self) -> String;
 
-    /// Replace `out` with the coverage of `region`.
+    /// The reconstruction filter whose integral the engine computes (or estimates); it
+    /// selects the ground truth an engine is measured against.
+    fn filter(&self) -> Filter {
+        Filter::Box
+    }
+
+    /// How many pixels beyond the ones its edges touch an engine may write: 0 for box
+    /// filters, more for wider filters. The pipeline skips items that cannot reach a band.
+    fn reach(&self) -> u32 {
+        0
+    }
+
+    /// Replace `out` with the coverage of `region` in its rows.
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage);
 
-    /// Whether each pixel row's coverage depends on that row's edges alone (box-filter
-    /// engines), so a region may be rasterised in horizontal bands.
-    fn rows_independent(&self) -> bool {
+    /// Whether the engine draws this kind of primitive from its closed form.
+    fn claims(&self, _kind: PrimitiveKind) -> bool {
         false
     }
+
+    /// Replace `out` with the coverage of a primitive the engine claims.
+    fn fill_primitive(&mut self, region: &PrimitiveRegion, out: &mut Coverage) {
+        let _ = (region, out);
+        unreachable!("{} claims no primitive", self.name())
+    }
+
+    /// Build the engine's read-only tables now, so that [`CoverageEngine::fork`] shares
+    /// them instead of every copy building its own.
+    fn prepare(&mut self) {}
+
+    /// A new engine with the same settings and shared tables, and scratch of its own: one
+    /// per worker thread.
+    fn fork(&self) -> Box<dyn CoverageEngine>;
 }

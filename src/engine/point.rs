@@ -1,20 +1,20 @@
 //! The aliased baseline: one sample at each pixel centre, inside by its winding number.
 
-use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
+use super::{CoverageEngine, FillRegion};
+use crate::coverage::{Cell, Coverage, Span};
+use crate::geometry::ActiveSegments;
 
 /// One sample per pixel, at `(x + ½, y + ½)`.
 ///
 /// For each row, the segments crossing the horizontal line through the pixel centres are
 /// sorted by their crossing `x`; the winding number changes by ±1 at each, and pixels whose
 /// centre lies where the fill rule holds get coverage 1 (as spans). Segments enter and leave
-/// an active list as the rows go down, so cost follows the segments, the rows the region
-/// spans and its crossings.
-#[derive(Debug, Default)]
+/// an active list ([`ActiveSegments`]) as the rows go down, so cost follows the segments,
+/// the rows the region spans and its crossings.
+#[derive(Clone, Debug, Default)]
 pub struct PointEngine {
+    sweep: ActiveSegments,
     crossings: Vec<(f64, i32)>,
-    /// Non-horizontal segments oriented downwards, `(top, bottom, dir)`, sorted by top.
-    segments: Vec<(glam::DVec2, glam::DVec2, i32)>,
-    active: Vec<usize>,
 }
 
 impl CoverageEngine for PointEngine {
@@ -22,48 +22,36 @@ impl CoverageEngine for PointEngine {
         "point".into()
     }
 
-    fn rows_independent(&self) -> bool {
-        true
+    fn fork(&self) -> Box<dyn CoverageEngine> {
+        Box::new(PointEngine::default())
     }
 
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
-        let edges = region.edges;
-        let width = edges.width() as f64;
-        let Some((lo, hi)) = edges.y_range() else {
+        let width = region.width as f64;
+        let Some((lo, hi)) = region.y_range() else {
             return;
         };
-        // Rows whose centre y + ½ lies in [lo, hi).
-        let first = (lo - 0.5).ceil().max(0.0) as u32;
-        let last = ((hi - 0.5).ceil().max(0.0) as u32).min(edges.height());
-        self.segments.clear();
-        self.segments
-            .extend(edges.lines().iter().filter(|l| l.p0.y != l.p1.y).map(|l| {
-                if l.p0.y < l.p1.y {
-                    (l.p0, l.p1, 1)
-                } else {
-                    (l.p1, l.p0, -1)
-                }
-            }));
-        self.segments
-            .sort_unstable_by(|a, b| a.0.y.total_cmp(&b.0.y));
-        self.active.clear();
-        let mut next = 0;
+        // Rows whose centre y + ½ lies in [lo, hi), within the requested rows.
+        let first = ((lo - 0.5).ceil().max(0.0) as u32).max(region.rows.start);
+        let last = ((hi - 0.5).ceil().max(0.0) as u32)
+            .min(region.height)
+            .min(region.rows.end);
+        if first >= last {
+            return;
+        }
+        // Only segments that span a sample line of these rows matter.
+        let (top, bottom) = (first as f64 + 0.5, last as f64 - 0.5);
+        self.sweep.start(
+            region
+                .lines
+                .iter()
+                .filter(|l| l.p0.y.max(l.p1.y) > top && l.p0.y.min(l.p1.y) <= bottom)
+                .map(|l| (l.p0, l.p1)),
+        );
         for y in first..last {
-            let yc = y as f64 + 0.5;
-            while next < self.segments.len() && self.segments[next].0.y <= yc {
-                self.active.push(next);
-                next += 1;
-            }
-            let segments = &self.segments;
             // Half-open in y so a vertex on the sample line counts once.
-            self.active.retain(|&i| yc < segments[i].1.y);
-            self.crossings.clear();
-            self.crossings.extend(self.active.iter().map(|&i| {
-                let (a, b, dir) = segments[i];
-                (a.x + (yc - a.y) / (b.y - a.y) * (b.x - a.x), dir)
-            }));
-            self.crossings.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+            self.sweep.crossings(y as f64 + 0.5, &mut self.crossings);
             // Parts right of the canvas were clipped away, so the winding after the last
             // crossing holds up to the canvas edge.
             let mut winding = 0;

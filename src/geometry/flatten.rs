@@ -7,7 +7,7 @@
 //! where an arc crosses a pixel (ℓ ≤ √2), up to ≈ 2.1·d for a disc of radius ½ px whose whole
 //! perimeter (π px) lies in one pixel.
 use super::{Path, PathEl};
-use crate::edges::{Line, LineSink};
+use super::{Line, LineSink};
 use glam::DVec2;
 use lyon_geom::{point, CubicBezierSegment, LineSegment, QuadraticBezierSegment};
 

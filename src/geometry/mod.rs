@@ -1,11 +1,18 @@
-//! Geometry stage: paths in f64, their transform to device space, stroking into fill
-//! outlines, and flattening into line segments.
+//! Geometry: paths in f64, how they are painted (fill rule, stroke), the shapes with closed
+//! forms (primitives), stroking into fill outlines, flattening into line segments, and the
+//! segment vocabulary every later stage shares.
 
 mod dash;
 mod flatten;
 mod path;
+mod primitive;
+mod segment;
 mod stroke;
+mod style;
 
 pub use flatten::{flatten, DEFAULT_TOLERANCE};
 pub use path::{Path, PathEl};
+pub use primitive::{circle_of, rect_of, Primitive, PrimitiveKind};
+pub use segment::{x_at, y_at, ActiveSegments, Line, LineSink, Segment};
 pub use stroke::stroke_outline;
+pub use style::{FillRule, LineCap, LineJoin, StrokeStyle, Style};

@@ -6,7 +6,7 @@
 //! divided by the transform's largest scale, so the error in device pixels stays within it.
 
 use super::{Path, PathEl};
-use crate::scene::{LineCap, LineJoin, StrokeStyle};
+use super::{LineCap, LineJoin, StrokeStyle};
 use glam::DVec2;
 use kurbo::{BezPath, Cap, Join, PathEl as K, Point, Stroke, StrokeOpts};
 

@@ -127,10 +127,7 @@ pub fn parse_methods(list: &str) -> Result<Vec<(String, Method)>> {
 
 /// The filter a method's render approximates (`None`: the box filter).
 fn non_box_filter(method: &Method) -> Option<Filter> {
-    match method {
-        Method::Supersample { filter, .. } if *filter != Filter::Box => Some(*filter),
-        _ => None,
-    }
+    Some(method.filter()).filter(|f| *f != Filter::Box)
 }
 
 /// The ground truth for a non-box filter: `supersample:N:FILTER` with the largest N ≤ 128
@@ -155,10 +152,7 @@ fn render_timed(
     runs: u32,
     bar: &ProgressBar,
 ) -> Result<(Image, f64)> {
-    let once = || match method {
-        Method::Resvg => crate::reference::render_resvg(&input.text, &input.scene, options),
-        m => crate::render(&input.scene, m, options),
-    };
+    let once = || crate::render_document(&input.text, &input.scene, method, options);
     let image = once()?;
     bar.inc(1);
     let mut times = Vec::with_capacity(runs as usize);
@@ -211,7 +205,7 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
     };
     let inputs = read_inputs(&config.inputs)?;
     for input in &inputs {
-        crate::render::canvas_size(&input.scene, &options)?;
+        crate::pipeline::canvas_size(&input.scene, &options)?;
     }
     std::fs::create_dir_all(&config.out_dir)
         .map_err(|e| Error::Io(format!("{}: {e}", config.out_dir.display())))?;
@@ -224,7 +218,7 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
             }
         }
     }
-    let exact_listed = methods.iter().any(|(_, m)| *m == Method::Exact);
+    let exact_listed = methods.iter().any(|(_, m)| *m == Method::exact());
     let timed = methods.len() + SWEEP.len() + usize::from(!exact_listed);
     let per_input = timed as u64 * (runs as u64 + 1) + 1 + filters.len() as u64;
     let bar = ProgressBar::new(per_input * inputs.len() as u64);
@@ -237,7 +231,7 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
     for input in &inputs {
         bar.set_message(input.stem.clone());
         // The box ground truth: exact at the default tolerance, timed as a method.
-        let (exact, exact_ms) = render_timed(input, &Method::Exact, &options, runs, &bar)?;
+        let (exact, exact_ms) = render_timed(input, &Method::exact(), &options, runs, &bar)?;
         let check: Method = EXACT_CHECK.parse()?;
         let check_img = crate::render(&input.scene, &check, &options)?;
         bar.inc(1);
@@ -249,7 +243,7 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
             truths.push((f, name, img));
         }
         for (name, method) in &methods {
-            let (image, ms) = if *method == Method::Exact {
+            let (image, ms) = if *method == Method::exact() {
                 (exact.clone(), exact_ms)
             } else {
                 render_timed(input, method, &options, runs, &bar)?
@@ -276,7 +270,7 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
                 tolerance: tol,
                 ..options.clone()
             };
-            let (image, ms) = render_timed(input, &Method::Exact, &opts, runs, &bar)?;
+            let (image, ms) = render_timed(input, &Method::exact(), &opts, runs, &bar)?;
             rows.push(row(
                 input,
                 format!("exact@{label}"),
@@ -389,7 +383,7 @@ mod tests {
     fn pattern_default_is_used_for_truth() {
         let (name, m) = filter_truth(Filter::Cone).unwrap();
         assert!(name.starts_with("supersample:"));
-        let default = crate::engine::Pattern::default();
-        assert!(matches!(m, Method::Supersample { pattern, .. } if pattern == default));
+        assert_eq!(m.spec(), name);
+        assert_eq!(name.split(':').count(), 3, "the default pattern: {name}");
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::support;
 
-use prefilter::geometry::DEFAULT_TOLERANCE;
+use prefilter::DEFAULT_TOLERANCE;
 use prefilter::{FillRule, Path};
 use proptest::prelude::*;
 use support::reference::{pixel_areas, Contour};

@@ -2,7 +2,7 @@
 //! group layers, and the caller-buffer API against the scene renderer.
 
 use glam::DAffine2;
-use prefilter::composite::{linear_to_srgb, ColorSpace};
+use prefilter::{linear_to_srgb, ColorSpace};
 use prefilter::pixmap::{PixmapMut, Rasterizer};
 use prefilter::{Color, FillRule, Group, Node, Path, RenderOptions, Scene, Shape};
 
@@ -27,7 +27,7 @@ fn render(scene: &Scene, space: ColorSpace) -> prefilter::Image {
         color_space: space,
         ..RenderOptions::default()
     };
-    prefilter::render(scene, &prefilter::Method::Exact, &options).unwrap()
+    prefilter::render(scene, &prefilter::Method::exact(), &options).unwrap()
 }
 
 #[test]

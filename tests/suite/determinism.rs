@@ -15,7 +15,7 @@ use crate::common;
 use crate::support;
 
 use prefilter::engine::PointEngine;
-use prefilter::render::render_with_engine;
+use prefilter::pipeline::render_with_engine;
 use prefilter::{
     Color, ExactEngine, FillRule, Group, Image, Method, Node, Path, RenderOptions, Scene, Shape,
     StrokeStyle,
@@ -73,11 +73,11 @@ fn first_difference(a: &Image, b: &Image) -> Option<String> {
 fn assert_in_process_deterministic(name: &str, scene: &Scene) {
     let options = RenderOptions::default();
     let serial = render_with_engine(scene, &mut ExactEngine::new(), &options).unwrap();
-    let parallel = prefilter::render(scene, &Method::Exact, &options).unwrap();
+    let parallel = prefilter::render(scene, &Method::exact(), &options).unwrap();
     if let Some(d) = first_difference(&serial, &parallel) {
         panic!("{name}: parallel differs from serial at {d}");
     }
-    let again = prefilter::render(scene, &Method::Exact, &options).unwrap();
+    let again = prefilter::render(scene, &Method::exact(), &options).unwrap();
     if let Some(d) = first_difference(&parallel, &again) {
         panic!("{name}: two parallel runs differ at {d}");
     }
@@ -86,13 +86,13 @@ fn assert_in_process_deterministic(name: &str, scene: &Scene) {
             .num_threads(threads)
             .build()
             .unwrap();
-        let img = pool.install(|| prefilter::render(scene, &Method::Exact, &options).unwrap());
+        let img = pool.install(|| prefilter::render(scene, &Method::exact(), &options).unwrap());
         if let Some(d) = first_difference(&serial, &img) {
             panic!("{name}: {threads} threads differ from serial at {d}");
         }
     }
     let point_serial = render_with_engine(scene, &mut PointEngine::default(), &options).unwrap();
-    let point_parallel = prefilter::render(scene, &Method::Point, &options).unwrap();
+    let point_parallel = prefilter::render(scene, &"point".parse::<Method>().unwrap(), &options).unwrap();
     if let Some(d) = first_difference(&point_serial, &point_parallel) {
         panic!("{name}: point engine, parallel differs from serial at {d}");
     }

@@ -2,7 +2,7 @@
 //! satisfies the fill rule, against a winding count written here from the path's vertices.
 
 use prefilter::engine::PointEngine;
-use prefilter::render::coverage_map;
+use prefilter::pipeline::coverage_map;
 use prefilter::{FillRule, Path};
 use proptest::prelude::*;
 

@@ -48,7 +48,7 @@ fn render(
         color: Color::BLACK,
         kind: ElementKind::Path,
     });
-    let img = prefilter::render(&scene, &Method::Exact, &RenderOptions::default())
+    let img = prefilter::render(&scene, &Method::exact(), &RenderOptions::default())
         .map_err(|e| TestCaseError::fail(format!("render: {e}")))?;
     let alpha: Vec<f32> = img.data.iter().map(|p| p[3]).collect();
     if let Some((i, v)) = alpha

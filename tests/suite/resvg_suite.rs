@@ -8,7 +8,7 @@
 
 use crate::common;
 
-use prefilter::render::render_with_engine;
+use prefilter::pipeline::render_with_engine;
 use prefilter::{ExactEngine, RenderOptions};
 
 const THRESHOLD: f32 = 64.0 / 255.0;

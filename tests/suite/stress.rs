@@ -9,8 +9,9 @@
 use crate::support;
 
 use prefilter::edges::Edges;
-use prefilter::engine::{Coverage, CoverageEngine, FillRegion};
-use prefilter::{ElementKind, ExactEngine, Method, Style};
+use prefilter::engine::{CoverageEngine, FillRegion};
+use prefilter::Coverage;
+use prefilter::{ExactEngine, Method, Style};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -42,17 +43,12 @@ fn sparse_exact(case: &Case) -> Coverage {
     };
     let device = case.path.transformed(&case.transform);
     let mut lines = Vec::new();
-    prefilter::geometry::flatten(&device, case.tolerance, &mut lines);
+    prefilter::flatten(&device, case.tolerance, &mut lines);
     let mut edges = Edges::new(case.width, case.height);
     for l in lines {
         edges.push(l);
     }
-    let region = FillRegion {
-        edges: &edges,
-        rule,
-        kind: ElementKind::Path,
-        transform: case.transform,
-    };
+    let region = FillRegion::whole(&edges, rule);
     let mut cov = Coverage::default();
     ExactEngine::new().fill(&region, &mut cov);
     cov
@@ -62,7 +58,7 @@ fn measure_exact(case: &Case) -> Result<Measured, String> {
     let w = case.width;
     catch_unwind(AssertUnwindSafe(|| {
         if case.dense_api {
-            let img = prefilter::render(&case.scene(), &Method::Exact, &case.options())
+            let img = prefilter::render(&case.scene(), &Method::exact(), &case.options())
                 .map_err(|e| format!("render failed: {e}"))?;
             let black = img.data.iter().all(|p| p[..3] == [0.0; 3]);
             if !black {

@@ -3,9 +3,9 @@
 
 use glam::DVec2;
 use prefilter::engine::ExactEngine;
-use prefilter::geometry::stroke_outline;
-use prefilter::render::coverage_map;
-use prefilter::scene::{LineCap, LineJoin};
+use prefilter::stroke_outline;
+use prefilter::pipeline::coverage_map;
+use prefilter::{LineCap, LineJoin};
 use prefilter::{FillRule, Path, StrokeStyle};
 
 const W: u32 = 64;

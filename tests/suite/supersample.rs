@@ -6,7 +6,7 @@ use crate::common;
 
 use prefilter::engine::{Filter, Pattern, SupersampleEngine};
 use prefilter::metrics::{compare, compare_coverage, compare_linear};
-use prefilter::render::coverage_map;
+use prefilter::pipeline::coverage_map;
 use prefilter::{ExactEngine, FillRule, Image, Method, Path, RenderOptions};
 use proptest::prelude::*;
 use std::f64::consts::PI;
@@ -229,7 +229,7 @@ fn fixture_names() -> Vec<String> {
 #[test]
 fn fixtures_converge_to_the_exact_engine() {
     for name in fixture_names() {
-        let truth = render_fixture(&name, &Method::Exact);
+        let truth = render_fixture(&name, &Method::exact());
         for n in [4, 16, 64] {
             let method: Method = format!("supersample:{n}:box").parse().unwrap();
             let image = render_fixture(&name, &method);
@@ -473,13 +473,8 @@ fn full_coverage_is_exactly_one_and_untouched_pixels_are_spans() {
         }
         e
     };
-    let region = prefilter::engine::FillRegion {
-        edges: &edges,
-        rule: FillRule::NonZero,
-        kind: prefilter::ElementKind::Path,
-        transform: glam::DAffine2::IDENTITY,
-    };
-    let mut cov = prefilter::engine::Coverage::default();
+    let region = prefilter::engine::FillRegion::whole(&edges, FillRule::NonZero);
+    let mut cov = prefilter::Coverage::default();
     use prefilter::CoverageEngine;
     eng.fill(&region, &mut cov);
     // Mitchell's radius is 2: pixels 13..=27 of rows 13..=26 are 3 px from every edge.
@@ -749,23 +744,9 @@ fn halton_has_low_discrepancy() {
 #[test]
 fn method_strings_parse() {
     let m: Method = "supersample:16:gaussian0.35:halton".parse().unwrap();
-    assert_eq!(
-        m,
-        Method::Supersample {
-            n: 16,
-            filter: Filter::Gaussian { sigma: 0.35 },
-            pattern: Pattern::Halton
-        }
-    );
+    assert_eq!(m.filter(), Filter::Gaussian { sigma: 0.35 });
+    assert_eq!(m.engine().unwrap().name(), "supersample:16:gaussian0.35:halton");
     let m: Method = "supersample:64:box".parse().unwrap();
-    assert_eq!(
-        m,
-        Method::Supersample {
-            n: 64,
-            filter: Filter::Box,
-            pattern: Pattern::Stratified
-        }
-    );
     assert_eq!(m.engine().unwrap().name(), "supersample:64:box");
     for f in Filter::ALL {
         for p in Pattern::ALL {
@@ -800,7 +781,8 @@ fn method_strings_parse() {
 #[test]
 fn cost_follows_the_edges() {
     use prefilter::edges::{Edges, Line};
-    use prefilter::engine::{Coverage, FillRegion};
+    use prefilter::engine::FillRegion;
+    use prefilter::Coverage;
     use prefilter::CoverageEngine;
     let side = 65536;
     let mut edges = Edges::new(side, side);
@@ -808,12 +790,7 @@ fn cost_follows_the_edges() {
     for (p, q) in [(a, b), (b, c), (c, a)] {
         edges.push(Line::new(p.into(), q.into()));
     }
-    let region = FillRegion {
-        edges: &edges,
-        rule: FillRule::NonZero,
-        kind: prefilter::ElementKind::Path,
-        transform: glam::DAffine2::IDENTITY,
-    };
+    let region = FillRegion::whole(&edges, FillRule::NonZero);
     let mut cov = Coverage::default();
     let start = std::time::Instant::now();
     engine(16, Filter::Lanczos3, Pattern::Stratified).fill(&region, &mut cov);

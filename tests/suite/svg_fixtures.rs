@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use prefilter::render::render_with_engine;
+use prefilter::pipeline::render_with_engine;
 use prefilter::{ExactEngine, Image, RenderOptions};
 use std::f64::consts::PI;
 

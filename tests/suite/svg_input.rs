@@ -3,7 +3,7 @@
 #![cfg(feature = "svg")]
 
 use glam::{DAffine2, DVec2};
-use prefilter::scene::{LineCap, LineJoin};
+use prefilter::{LineCap, LineJoin};
 use prefilter::svg::{load, parse, Document};
 use prefilter::{Color, ElementKind, Error, FillRule, Node, Path, PathEl, Scene, Shape, Style};
 use std::f64::consts::PI;

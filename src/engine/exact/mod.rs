@@ -25,14 +25,20 @@
 //! Between visited pixels the winding is a constant integer, written as one span.
 //!
 //! Cost: proportional to the pieces (pixels the edges touch) plus the spans; rows the region
-//! does not reach are never visited.
+//! does not reach, and rows outside the band asked for, are never visited (a segment that
+//! starts above the band is entered at the band's first row, at the very point the walk
+//! would have reached row by row).
+//!
+//! **Rectangles** (the [`PrimitiveKind::Rect`] primitive) need no walk: the area of
+//! `[x₀, x₁] × [y₀, y₁]` inside a pixel is the product of the two overlaps (see [`rect`]).
 
 mod chains;
+mod rect;
 mod resolve;
 
-use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
-use crate::edges::Line;
-use crate::scene::FillRule;
+use super::{CoverageEngine, FillRegion, PrimitiveRegion};
+use crate::coverage::{Cell, Coverage, Span};
+use crate::geometry::{x_at, y_at, FillRule, Line, Primitive, PrimitiveKind};
 use glam::DVec2;
 use resolve::Resolver;
 
@@ -93,18 +99,36 @@ impl CoverageEngine for ExactEngine {
         "exact".into()
     }
 
-    fn rows_independent(&self) -> bool {
-        true
+    fn fork(&self) -> Box<dyn CoverageEngine> {
+        Box::new(ExactEngine::new())
+    }
+
+    fn claims(&self, kind: PrimitiveKind) -> bool {
+        kind == PrimitiveKind::Rect
+    }
+
+    fn fill_primitive(&mut self, region: &PrimitiveRegion, out: &mut Coverage) {
+        out.clear();
+        if let Primitive::Rect { min, max } = region.primitive {
+            rect::coverage(min, max, region, out);
+        }
     }
 
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
-        let edges = region.edges;
-        let Some((lo, hi)) = edges.y_range() else {
+        let Some((lo, hi)) = region.y_range() else {
             return;
         };
-        let first_row = (lo.floor().max(0.0) as u32).min(edges.height());
-        let end_row = (hi.ceil() as u32).clamp(first_row + 1, edges.height().max(1));
+        let height = region.height;
+        let first_row = (lo.floor().max(0.0) as u32).min(height);
+        let end_row = (hi.ceil() as u32).clamp(first_row + 1, height.max(1));
+        let (first_row, end_row) = (
+            first_row.max(region.rows.start),
+            end_row.min(region.rows.end),
+        );
+        if first_row >= end_row {
+            return;
+        }
         let n_rows = (end_row - first_row) as usize;
         if self.rows.len() < n_rows {
             self.rows.resize_with(n_rows, Vec::new);
@@ -115,12 +139,13 @@ impl CoverageEngine for ExactEngine {
             rows: &mut self.rows[..n_rows],
             pieces: &mut self.pieces,
             first_row,
-            width: edges.width(),
+            end_row,
+            width: region.width,
             current: None,
             last_end: DVec2::NAN,
             contour_start: None,
         };
-        for line in edges.lines() {
+        for line in region.lines {
             walk.line(line);
         }
         walk.close_contour();
@@ -136,7 +161,7 @@ impl CoverageEngine for ExactEngine {
                 visits,
                 &self.pieces,
                 y,
-                edges.width(),
+                region.width,
                 region.rule,
                 &mut self.resolver,
                 out,
@@ -234,7 +259,9 @@ fn fold_winding(m: f64, rule: FillRule) -> f64 {
 struct Walk<'a> {
     rows: &'a mut [Vec<Visit>],
     pieces: &'a mut Vec<[f64; 4]>,
+    /// The rows `first_row..end_row` being rasterised.
     first_row: u32,
+    end_row: u32,
     width: u32,
     /// The visit being extended, with its row.
     current: Option<(u32, Visit)>,
@@ -270,6 +297,22 @@ impl Walk<'_> {
         let down = p1.y > p0.y;
         let mut row = if down { floor(p0.y) } else { ceil(p0.y) - 1 };
         let mut a = p0;
+        // Enter the band at its first row (last, going up): the point there is the one the
+        // row-by-row walk would reach, computed from the same end points.
+        let (first, end) = (self.first_row as i64, self.end_row as i64);
+        if down && row < first {
+            if p1.y <= first as f64 {
+                return;
+            }
+            row = first;
+            a = DVec2::new(x_at(p0, p1, first as f64), first as f64);
+        } else if !down && row >= end {
+            if p1.y >= end as f64 {
+                return;
+            }
+            row = end - 1;
+            a = DVec2::new(x_at(p0, p1, end as f64), end as f64);
+        }
         loop {
             let boundary = if down { row + 1 } else { row } as f64;
             let done = if down {
@@ -280,10 +323,11 @@ impl Walk<'_> {
             let b = if done {
                 p1
             } else {
-                DVec2::new(line_x_at(p0, p1, boundary), boundary)
+                DVec2::new(x_at(p0, p1, boundary), boundary)
             };
             self.row(a, b, row);
-            if done {
+            // Leave the band once past its last row (first, going up).
+            if done || (down && row + 1 >= end) || (!down && row <= first) {
                 break;
             }
             a = b;
@@ -313,7 +357,7 @@ impl Walk<'_> {
             let end = if done {
                 b
             } else {
-                DVec2::new(boundary, line_y_at(a, b, boundary))
+                DVec2::new(boundary, y_at(a, b, boundary))
             };
             self.piece(col, row, start, end);
             if done {
@@ -407,18 +451,4 @@ fn floor(v: f64) -> i64 {
 fn ceil(v: f64) -> i64 {
     let t = v as i64;
     t + ((t as f64) < v) as i64
-}
-
-/// `x` where the segment `p0 → p1` (not horizontal) crosses height `y`, clamped to its span.
-#[inline]
-fn line_x_at(p0: DVec2, p1: DVec2, y: f64) -> f64 {
-    let t = (y - p0.y) / (p1.y - p0.y);
-    (p0.x + t * (p1.x - p0.x)).clamp(p0.x.min(p1.x), p0.x.max(p1.x))
-}
-
-/// `y` where the segment `p0 → p1` (not vertical) crosses `x`, clamped to its span.
-#[inline]
-fn line_y_at(p0: DVec2, p1: DVec2, x: f64) -> f64 {
-    let t = (x - p0.x) / (p1.x - p0.x);
-    (p0.y + t * (p1.y - p0.y)).clamp(p0.y.min(p1.y), p0.y.max(p1.y))
 }

@@ -52,9 +52,11 @@
 //!    of the pixel centre: between touched runs the value is 0 or 1, read off the crossings
 //!    of the row through the pixel centres, and written as a span.
 //!
-//! The engine runs on one thread: the renderer already rasterises draw items in parallel,
-//! and nesting rayon inside a worker that holds a lock would let rayon steal a second item
-//! onto the same thread and deadlock on that lock.
+//! The engine runs on one thread; the pipeline runs one copy per worker ([`fork`] shares
+//! the kernel) on bands of rows. A band gets the rows it asks for and no others: touched
+//! pixels outside it are dropped before sampling.
+//!
+//! [`fork`]: CoverageEngine::fork
 //!
 //! # Error bound (box filter, one sample per stratum)
 //!
@@ -98,9 +100,9 @@ mod patterns;
 pub use filters::Filter;
 pub use patterns::Pattern;
 
-use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
-use crate::edges::Line;
-use crate::scene::FillRule;
+use super::{CoverageEngine, FillRegion};
+use crate::coverage::{Cell, Coverage, Span};
+use crate::geometry::{ActiveSegments, FillRule, Line};
 use crate::{Error, Result};
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -162,6 +164,26 @@ impl SupersampleEngine {
         })
     }
 
+    /// The engine a spec's arguments after `supersample:` name: `N:FILTER[:PATTERN]`.
+    pub fn from_args(args: &[&str]) -> Result<Self> {
+        let (n, filter, pattern) = match *args {
+            [n, f] => (n, f, None),
+            [n, f, p] => (n, f, Some(p)),
+            _ => {
+                return Err(Error::Method(format!(
+                    "`supersample:{}`: expected supersample:N:FILTER[:PATTERN]",
+                    args.join(":")
+                )))
+            }
+        };
+        let n: u32 = n
+            .parse()
+            .map_err(|_| Error::Method(format!("supersample: N must be a whole number, not `{n}`")))?;
+        let filter: Filter = filter.parse()?;
+        let pattern: Pattern = pattern.map_or(Ok(Pattern::default()), str::parse)?;
+        SupersampleEngine::new(n, filter, pattern)
+    }
+
     /// Keep filtered values outside [0, 1] (negative lobes of Mitchell and Lanczos) instead
     /// of clamping them. The [`Coverage`] then breaks its [0, 1] promise: for measurement.
     pub fn unclamped(mut self) -> Self {
@@ -201,74 +223,56 @@ impl CoverageEngine for SupersampleEngine {
         }
     }
 
+    fn filter(&self) -> Filter {
+        self.filter
+    }
+
+    fn reach(&self) -> u32 {
+        (self.filter.radius() - 0.5).max(0.0).ceil() as u32
+    }
+
+    fn prepare(&mut self) {
+        self.kernel();
+    }
+
+    fn fork(&self) -> Box<dyn CoverageEngine> {
+        Box::new(SupersampleEngine {
+            scratch: Scratch::default(),
+            ..self.clone()
+        })
+    }
+
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
         let kernel = self.kernel();
-        let edges = region.edges;
-        let (w, h) = (edges.width(), edges.height());
-        if w == 0 || h == 0 || edges.is_empty() {
+        let (w, h) = (region.width, region.height);
+        if w == 0 || h == 0 || region.lines.is_empty() {
             return;
         }
+        let rows = region.rows.clone();
         self.scratch
-            .fill(&kernel, edges.lines(), w, h, region.rule, self.clamp, out);
+            .fill(&kernel, region.lines, (w, h, rows), region.rule, self.clamp, out);
     }
 }
 
-/// One non-horizontal edge, top to bottom, with the winding it adds to points to its right.
-#[derive(Clone, Copy, Debug)]
-struct Edge {
-    x0: f64,
-    y0: f64,
-    x1: f64,
-    y1: f64,
-    dir: i32,
-}
-
-impl Edge {
-    /// Where the edge crosses the row `y` (`y0 ≤ y < y1`), clamped to its x range.
-    #[inline]
-    fn x_at(&self, y: f64) -> f64 {
-        let t = (y - self.y0) / (self.y1 - self.y0);
-        let x = self.x0 + t * (self.x1 - self.x0);
-        x.clamp(self.x0.min(self.x1), self.x0.max(self.x1))
-    }
-}
-
-/// An active-edge sweep over rows of increasing `y`.
+/// An active-segment sweep over rows of increasing `y`, giving the inside spans of a row.
 #[derive(Clone, Debug, Default)]
 struct Sweep {
-    next: usize,
-    active: Vec<u32>,
+    active: ActiveSegments,
 }
 
 impl Sweep {
-    fn reset(&mut self) {
-        self.next = 0;
-        self.active.clear();
-    }
-
     /// The maximal intervals `[x_a, x_b)` of the row `y` where the fill rule holds (`x_b`
     /// may be +∞: parts right of the canvas were clipped away, so the last winding holds to
     /// the canvas edge). `edges` are sorted by `y0`; `y` must not decrease between calls.
     fn spans_at(
         &mut self,
         y: f64,
-        edges: &[Edge],
         rule: FillRule,
         crossings: &mut Vec<(f64, i32)>,
         out: &mut Vec<(f64, f64)>,
     ) {
-        while self.next < edges.len() && edges[self.next].y0 <= y {
-            self.active.push(self.next as u32);
-            self.next += 1;
-        }
-        self.active.retain(|&i| edges[i as usize].y1 > y);
-        crossings.clear();
-        crossings.extend(self.active.iter().map(|&i| {
-            let e = &edges[i as usize];
-            (e.x_at(y), e.dir)
-        }));
-        crossings.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        self.active.crossings(y, crossings);
         out.clear();
         let mut winding = 0;
         let mut start = 0.0;
@@ -427,7 +431,6 @@ impl Kernel {
 /// Buffers reused from one region to the next.
 #[derive(Clone, Debug, Default)]
 struct Scratch {
-    edges: Vec<Edge>,
     /// Touched pixel runs `(row, x0, x1)` before merging.
     touched: Vec<(u32, u32, u32)>,
     /// The current row's merged touched runs.
@@ -455,43 +458,22 @@ impl Scratch {
         &mut self,
         kernel: &Kernel,
         lines: &[Line],
-        w: u32,
-        h: u32,
+        (w, h, rows): (u32, u32, std::ops::Range<u32>),
         rule: FillRule,
         clamp: bool,
         out: &mut Coverage,
     ) {
-        self.edges.clear();
-        self.edges.extend(lines.iter().filter_map(|l| {
-            if l.p0.y < l.p1.y {
-                Some(Edge {
-                    x0: l.p0.x,
-                    y0: l.p0.y,
-                    x1: l.p1.x,
-                    y1: l.p1.y,
-                    dir: 1,
-                })
-            } else if l.p0.y > l.p1.y {
-                Some(Edge {
-                    x0: l.p1.x,
-                    y0: l.p1.y,
-                    x1: l.p0.x,
-                    y1: l.p0.y,
-                    dir: -1,
-                })
-            } else {
-                None
-            }
-        }));
-        if self.edges.is_empty() {
+        let ends = || lines.iter().map(|l| (l.p0, l.p1));
+        self.samples.active.start(ends());
+        if self.samples.active.is_empty() {
             // Horizontal segments alone change no winding number: nothing is inside.
             return;
         }
-        self.edges.sort_unstable_by(|a, b| a.y0.total_cmp(&b.y0));
+        self.centre.active.start(ends());
         touched_runs(lines, w, h, kernel.dilate, &mut self.touched);
+        // Only the requested rows are written.
+        self.touched.retain(|t| rows.contains(&t.0));
         self.touched.sort_unstable();
-        self.samples.reset();
-        self.centre.reset();
         self.pool.extend(self.rows.drain(..));
         self.base = None;
         let t = kernel.tile;
@@ -545,7 +527,6 @@ impl Scratch {
             let cy = y as f64 + 0.5;
             self.centre.spans_at(
                 cy,
-                &self.edges,
                 rule,
                 &mut self.crossings,
                 &mut self.centre_spans,
@@ -634,7 +615,7 @@ impl Scratch {
             spans.clear();
             if (0.0..hf).contains(&sy) {
                 self.samples
-                    .spans_at(sy, &self.edges, rule, &mut self.crossings, &mut spans);
+                    .spans_at(sy, rule, &mut self.crossings, &mut spans);
             }
             self.rows.push_back(spans);
         }

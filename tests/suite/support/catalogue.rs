@@ -26,7 +26,7 @@ use super::reference::{
 };
 use super::to_path;
 use glam::{DAffine2, DVec2};
-use prefilter::scene::{LineCap, LineJoin};
+use prefilter::{LineCap, LineJoin};
 use prefilter::{Color, ElementKind, FillRule, Path, PathEl, RenderOptions, Scene, Shape};
 use prefilter::{StrokeStyle, Style};
 use std::collections::HashMap;
@@ -137,7 +137,7 @@ impl Case {
             kind: ElementKind::Path,
             transform: DAffine2::IDENTITY,
             style: Style::Fill(FillRule::NonZero),
-            tolerance: prefilter::geometry::DEFAULT_TOLERANCE,
+            tolerance: prefilter::DEFAULT_TOLERANCE,
             truth: Truth {
                 pixels: HashMap::new(),
                 area: 0.0,

@@ -6,7 +6,7 @@ pub mod catalogue;
 pub mod reference;
 pub mod run;
 
-use prefilter::render::coverage_map;
+use prefilter::pipeline::coverage_map;
 use prefilter::{ExactEngine, FillRule, Path};
 use proptest::prop_assert;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};

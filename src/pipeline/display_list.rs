@@ -5,8 +5,8 @@
 //! (stroking included) is [`device_outline`], which renderers call where it suits them — the
 //! coverage engines call it on worker threads.
 
-use crate::geometry::{stroke_outline, Path};
-use crate::scene::{ElementKind, FillRule, Group, Node, Scene, Shape, Style};
+use crate::geometry::{stroke_outline, FillRule, Path, Primitive, Style};
+use crate::scene::{Group, Node, Scene, Shape};
 use glam::{DAffine2, DVec2};
 
 /// One step of painting.
@@ -58,52 +58,57 @@ fn walk<'a>(group: &'a Group, device: DAffine2, out: &mut Vec<Command<'a>>) {
 /// A draw item as a filled outline in device pixels.
 #[derive(Clone, Debug)]
 pub struct Outline {
+    /// The outline, in device pixels.
     pub path: Path,
+    /// The rule it is filled with (nonzero for strokes).
     pub rule: FillRule,
-    pub kind: ElementKind,
-    /// User space to device pixels.
-    pub transform: DAffine2,
 }
 
-/// The device-space outline of `shape` under `transform`. Strokes are outlined in user space
-/// (so the pen follows the transform, as SVG requires) to half of `tolerance` device pixels,
-/// and filled with the nonzero rule; dashes are made only where they can reach the
-/// `canvas` (its size in device pixels).
+/// The device-space outline of `shape` under `transform`: see [`outline`].
 pub fn device_outline(
     shape: &Shape,
     transform: DAffine2,
     tolerance: f64,
     canvas: DVec2,
 ) -> Outline {
-    let (path, rule) = match &shape.style {
-        Style::Fill(rule) => (shape.path.transformed(&transform), *rule),
-        Style::Stroke(style) => {
-            if let ElementKind::Circle { cx, cy, r } = shape.kind {
-                // A pen wider than the circle's diameter covers the whole disc of radius
-                // r + w/2 (SVG's stroke is the union of the pen's normals); the stroker would
-                // leave the inverted inner offset as a hole.
-                if style.width >= 2.0 * r && style.dashes.iter().sum::<f64>() <= 0.0 {
-                    let disc = Path::circle(cx, cy, r + 0.5 * style.width);
-                    return Outline {
-                        path: disc.transformed(&transform),
-                        rule: FillRule::NonZero,
-                        kind: shape.kind,
-                        transform,
-                    };
-                }
+    outline(&shape.path, &shape.style, transform, tolerance, canvas)
+}
+
+/// The device-space outline of `path` painted with `style` under `transform`: the general
+/// route every item takes unless its engine claims it as a primitive.
+///
+/// Strokes are outlined in user space (so the pen follows the transform, as SVG requires)
+/// to half of `tolerance` device pixels and filled with the nonzero rule; dashes are made
+/// only where they can reach the `canvas` (its size in device pixels). A stroked circle
+/// (recognised from its geometry, see [`Primitive`]) is the exact ring between two circles,
+/// or a disc when the pen is wider than its diameter.
+pub fn outline(
+    path: &Path,
+    style: &Style,
+    transform: DAffine2,
+    tolerance: f64,
+    canvas: DVec2,
+) -> Outline {
+    match style {
+        Style::Fill(rule) => Outline {
+            path: path.transformed(&transform),
+            rule: *rule,
+        },
+        Style::Stroke(stroke) => {
+            let ring = Primitive::recognise(path, style, transform)
+                .and_then(|p| p.ring_outline());
+            if let Some((path, rule)) = ring {
+                return Outline { path, rule };
             }
             let m = transform.matrix2;
             let max_scale = m.x_axis.length().max(m.y_axis.length());
             let visible = canvas_in_user_space(transform, canvas);
-            let outline = stroke_outline(&shape.path, style, 0.5 * tolerance / max_scale, visible);
-            (outline.transformed(&transform), FillRule::NonZero)
+            let outline = stroke_outline(path, stroke, 0.5 * tolerance / max_scale, visible);
+            Outline {
+                path: outline.transformed(&transform),
+                rule: FillRule::NonZero,
+            }
         }
-    };
-    Outline {
-        path,
-        rule,
-        kind: shape.kind,
-        transform,
     }
 }
 

@@ -1,0 +1,224 @@
+//! The pipeline: the canvas size, the walk over the scene tree in paint order, and the
+//! stages each draw item goes through — primitive or outline (device transform, stroke),
+//! flatten, clip, coverage, composite — band by band.
+
+use crate::composite::{Compositor, Image};
+use crate::coverage::Coverage;
+use crate::edges::Edges;
+use crate::engine::{CoverageEngine, FillRegion};
+use crate::geometry::{flatten, FillRule, Path, DEFAULT_TOLERANCE};
+use crate::scene::Scene;
+use crate::{ColorSpace, Error, Result};
+use item::{Bands, Prepared};
+
+mod display_list;
+mod item;
+pub use display_list::{device_outline, display_list, outline, Command, Outline};
+
+/// The largest canvas accepted, in pixels (8192 × 8192). Checked before anything is
+/// allocated; one f32 RGBA layer of this size takes 1 GiB.
+pub const MAX_CANVAS_PIXELS: u64 = 1 << 26;
+
+/// The largest side accepted, in pixels.
+pub const MAX_CANVAS_SIDE: u32 = 1 << 16;
+
+/// Everything that decides the pixels besides the scene and the method.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Output width in pixels; the height follows the aspect ratio.
+    pub width: Option<u32>,
+    /// Scale factor on the scene's own size (ignored when `width` is set).
+    pub zoom: Option<f64>,
+    /// Flattening tolerance in device pixels.
+    pub tolerance: f64,
+    pub color_space: ColorSpace,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            width: None,
+            zoom: None,
+            tolerance: DEFAULT_TOLERANCE,
+            color_space: ColorSpace::Srgb,
+        }
+    }
+}
+
+/// The canvas for `scene` under `options`: `(width, height, scale)` where `scale` maps scene
+/// pixels to device pixels. Refuses empty, non-finite and over-limit canvases.
+pub fn canvas_size(scene: &Scene, options: &RenderOptions) -> Result<(u32, u32, f64)> {
+    let (w, h) = (scene.width, scene.height);
+    if !w.is_finite() || !h.is_finite() {
+        return Err(Error::InvalidNumber(format!("canvas size {w} × {h}")));
+    }
+    if w <= 0.0 || h <= 0.0 {
+        return Err(Error::Canvas(format!("empty canvas ({w} × {h})")));
+    }
+    // The size resvg gives, computed as it does (in f32, from the document size rounded
+    // up), so that outputs of both can be compared pixel for pixel.
+    let (iw, ih) = (w.ceil() as f32, h.ceil() as f32);
+    let (scale, dw, dh) = match (options.width, options.zoom) {
+        (Some(0), _) => return Err(Error::Canvas("width must be at least 1".into())),
+        (Some(px), _) => (px as f64 / w, px as f64, (px as f32 * ih / iw).ceil() as f64),
+        (None, Some(z)) if !(z.is_finite() && z > 0.0) => {
+            return Err(Error::InvalidNumber(format!("zoom {z}")))
+        }
+        (None, Some(z)) => (z, (iw * z as f32).ceil() as f64, (ih * z as f32).ceil() as f64),
+        (None, None) => (1.0, iw as f64, ih as f64),
+    };
+    let limit = format!(
+        "{dw} × {dh} pixels is over the limit of {MAX_CANVAS_SIDE} per side and \
+         {MAX_CANVAS_PIXELS} in all"
+    );
+    if !(dw <= MAX_CANVAS_SIDE as f64 && dh <= MAX_CANVAS_SIDE as f64)
+        || dw * dh > MAX_CANVAS_PIXELS as f64
+    {
+        return Err(Error::Canvas(limit));
+    }
+    let (dw, dh) = (dw.max(1.0) as u32, dh.max(1.0) as u32);
+    Ok((dw, dh, scale))
+}
+
+/// Checks that a tolerance is usable.
+fn check_tolerance(t: f64) -> Result<()> {
+    if t.is_finite() && t > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidNumber(format!(
+            "tolerance {t} (must be a positive number of pixels)"
+        )))
+    }
+}
+
+/// Rows per band. Fixed (not derived from the thread count), so the image is the same
+/// whatever the number of threads; small enough that a band's pixels and layers stay in
+/// cache while its items are composited.
+pub const BAND_ROWS: u32 = 32;
+
+/// Draw items prepared together before they are composited band by band: bounds the
+/// segments held at once.
+const CHUNK: usize = 256;
+
+/// Render `scene` with `engine` on the calling thread.
+pub fn render_with_engine(
+    scene: &Scene,
+    engine: &mut dyn CoverageEngine,
+    options: &RenderOptions,
+) -> Result<Image> {
+    engine.prepare();
+    render_bands(scene, &*engine, options, false)
+}
+
+/// Render `scene` with copies of `engine` (see [`CoverageEngine::fork`]) on rayon's
+/// thread pool: items are outlined in parallel, then the bands of the canvas are
+/// rasterised and composited in parallel, each band taking the items in paint order. The
+/// pixels are bit-identical to [`render_with_engine`] for any number of threads. Nothing is
+/// locked while work runs, so a caller's own rayon work can never deadlock with it.
+pub fn render_parallel(
+    scene: &Scene,
+    engine: &dyn CoverageEngine,
+    options: &RenderOptions,
+) -> Result<Image> {
+    let mut prototype = engine.fork();
+    prototype.prepare();
+    render_bands(scene, &*prototype, options, true)
+}
+
+fn render_bands(
+    scene: &Scene,
+    engine: &dyn CoverageEngine,
+    options: &RenderOptions,
+    parallel: bool,
+) -> Result<Image> {
+    use rayon::prelude::*;
+    check_tolerance(options.tolerance)?;
+    let (w, h, scale) = canvas_size(scene, options)?;
+    let mut image = Image::new(w, h);
+    let bands = Bands {
+        rows: BAND_ROWS,
+        height: h,
+        margin: engine.reach() as f64 + 1.0,
+    };
+    let mut compositors: Vec<Compositor<'_>> = image
+        .data
+        .chunks_mut((BAND_ROWS * w) as usize)
+        .enumerate()
+        .map(|(b, base)| Compositor::new(base, w, bands.rows_of(b as u32), options.color_space))
+        .collect();
+    let list = display_list(scene, scale);
+    let prepare = |edges: &mut Edges, command: &Command<'_>| match *command {
+        Command::Draw { shape, transform } => Some(Prepared::new(
+            shape,
+            transform,
+            engine,
+            &bands,
+            options.tolerance,
+            edges,
+        )),
+        _ => None,
+    };
+    let composite = |scratch: &mut (Box<dyn CoverageEngine>, Coverage),
+                     (b, compositor): (usize, &mut Compositor<'_>),
+                     chunk: &[Command<'_>],
+                     prepared: &[Option<Prepared>]| {
+        let (engine, coverage) = scratch;
+        let b = b as u32;
+        for (command, item) in chunk.iter().zip(prepared) {
+            match (command, item) {
+                (Command::PushLayer, _) => compositor.push_layer(),
+                (Command::PopLayer(opacity), _) => compositor.pop_layer(*opacity),
+                (Command::Draw { .. }, Some(item)) if item.bands.contains(&b) => {
+                    item.coverage(b, &bands, w, &mut **engine, coverage);
+                    compositor.fill(coverage, item.color);
+                }
+                _ => {}
+            }
+        }
+    };
+    let scratch = || (engine.fork(), Coverage::default());
+    for chunk in list.chunks(CHUNK) {
+        let prepared: Vec<Option<Prepared>> = if parallel {
+            chunk
+                .par_iter()
+                .map_init(|| Edges::new(w, h), prepare)
+                .collect()
+        } else {
+            let mut edges = Edges::new(w, h);
+            chunk.iter().map(|c| prepare(&mut edges, c)).collect()
+        };
+        if parallel {
+            compositors
+                .par_iter_mut()
+                .enumerate()
+                .for_each_init(scratch, |s, band| composite(s, band, chunk, &prepared));
+        } else {
+            let mut s = scratch();
+            for band in compositors.iter_mut().enumerate() {
+                composite(&mut s, band, chunk, &prepared);
+            }
+        }
+    }
+    for compositor in compositors {
+        compositor.finish();
+    }
+    Ok(image)
+}
+
+/// The coverage of one path in device pixels on a `width × height` canvas, as a dense
+/// row-major array: a convenience for tests and for callers that want coverage alone. The
+/// general route, whole canvas at once.
+pub fn coverage_map(
+    engine: &mut dyn CoverageEngine,
+    path: &Path,
+    rule: FillRule,
+    width: u32,
+    height: u32,
+    tolerance: f64,
+) -> Vec<f64> {
+    let mut edges = Edges::new(width, height);
+    flatten(path, tolerance, &mut edges);
+    let mut cov = Coverage::default();
+    engine.fill(&FillRegion::whole(&edges, rule), &mut cov);
+    cov.to_dense(width, height)
+}

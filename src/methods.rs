@@ -22,6 +22,8 @@ pub struct Entry {
     pub syntax: &'static str,
     /// What it computes, in one line.
     pub summary: &'static str,
+    /// Specs the engine contract suite runs (every setting family once).
+    pub examples: &'static [&'static str],
     /// Build the method from the arguments after the name (split at `:`).
     parse: fn(&[&str]) -> Result<Renderer>,
 }
@@ -32,18 +34,27 @@ pub static REGISTRY: &[Entry] = &[
         name: "exact",
         syntax: "exact",
         summary: "exact box-filter area of every pixel, also under self-overlap (default)",
+        examples: &["exact"],
         parse: |args| no_args("exact", args).map(|_| Renderer::engine(ExactEngine::new())),
     },
     Entry {
         name: "point",
         syntax: "point",
         summary: "one sample at each pixel centre: the aliased baseline",
+        examples: &["point"],
         parse: |args| no_args("point", args).map(|_| Renderer::engine(PointEngine::default())),
     },
     Entry {
         name: "supersample",
         syntax: "supersample:N:FILTER[:PATTERN]",
         summary: "ground truth per item: N×N samples with exact winding, weighted by FILTER",
+        examples: &[
+            "supersample:8:box",
+            "supersample:4:box:rgss",
+            "supersample:4:cone",
+            "supersample:4:mitchell:halton",
+            "supersample:3:gaussian:poisson",
+        ],
         parse: |args| SupersampleEngine::from_args(args).map(Renderer::engine),
     },
     #[cfg(feature = "tiny-skia")]
@@ -51,6 +62,7 @@ pub static REGISTRY: &[Entry] = &[
         name: "tiny-skia",
         syntax: "tiny-skia",
         summary: "our device outlines filled by tiny-skia (the reference rasteriser)",
+        examples: &["tiny-skia"],
         parse: |args| {
             no_args("tiny-skia", args).map(|_| Renderer::Scene(crate::reference::render_tiny_skia))
         },
@@ -60,6 +72,7 @@ pub static REGISTRY: &[Entry] = &[
         name: "resvg",
         syntax: "resvg",
         summary: "the whole SVG rendered by resvg (its own parser and stroker)",
+        examples: &["resvg"],
         parse: |args| {
             no_args("resvg", args).map(|_| Renderer::Document(crate::reference::render_resvg))
         },

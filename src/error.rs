@@ -16,6 +16,9 @@ pub enum Error {
     Canvas(String),
     /// An unknown or malformed `--method`.
     Method(String),
+    /// The input asks for more memory than the budget allows (see [`crate::budget`]); the
+    /// message names the budget, the request and the `--max-memory` option.
+    Budget(String),
 }
 
 impl fmt::Display for Error {
@@ -26,6 +29,7 @@ impl fmt::Display for Error {
             Error::InvalidNumber(m) => write!(f, "invalid number: {m}"),
             Error::Canvas(m) => write!(f, "canvas: {m}"),
             Error::Method(m) => write!(f, "method: {m}"),
+            Error::Budget(m) => write!(f, "{m}"),
         }
     }
 }

@@ -7,6 +7,7 @@
 //! Scene ─> geometry (f64 transform, stroke, flatten) ─> edges (clipped lines)
 //!       ─> engine (sparse coverage: cells and spans) ─> composite (premultiplied) ─> output
 //! ```
+pub mod budget;
 pub mod composite;
 pub mod edges;
 pub mod engine;
@@ -26,6 +27,7 @@ pub mod scene;
 #[cfg(feature = "svg")]
 pub mod svg;
 
+pub use budget::Budget;
 pub use composite::{ColorSpace, Image};
 pub use engine::{CoverageEngine, ExactEngine};
 pub use error::{Error, Result};

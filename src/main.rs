@@ -52,6 +52,10 @@ enum Command {
         /// Write 16-bit PNG instead of 8-bit.
         #[arg(long)]
         png16: bool,
+        /// Memory budget for what the input makes us allocate (2GiB, 512MiB, 1e9 or bytes);
+        /// over it, the input is refused with an error.
+        #[arg(long, value_name = "BYTES", default_value = "2GiB", value_parser = prefilter::budget::parse_bytes)]
+        max_memory: u64,
     },
     /// Render every input with every method, time it, measure it against the ground truth
     /// and write DIR/report.csv, DIR/report.md and DIR/report.svg.
@@ -111,6 +115,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
             linear,
             tolerance,
             png16,
+            max_memory,
         } => {
             let method: Method = method.parse()?;
             // Refuse a bad output name before doing any work.
@@ -126,7 +131,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                 },
             };
             let text = prefilter::svg::read_text(&input)?;
-            let doc = prefilter::svg::parse(&text)?;
+            let doc = prefilter::svg::parse_with(&text, &prefilter::Budget::new(max_memory))?;
             if !doc.unsupported.is_empty() {
                 eprintln!(
                     "warning: not supported yet, skipped: {}",

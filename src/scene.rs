@@ -5,6 +5,7 @@
 
 use crate::geometry::Path;
 use glam::DAffine2;
+use std::sync::Arc;
 
 /// Which points a closed path encloses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -86,8 +87,10 @@ pub struct StrokeStyle {
     pub join: LineJoin,
     /// Ratio of miter length to stroke width above which a miter join becomes a bevel.
     pub miter_limit: f64,
-    /// Dash lengths (on, off, on, …); empty for a solid stroke.
-    pub dashes: Vec<f64>,
+    /// Dash lengths (on, off, on, …); empty for a solid stroke. Shared, not copied, between
+    /// the items that use one pattern (an SVG group's `stroke-dasharray` is inherited by
+    /// every stroke inside it).
+    pub dashes: Arc<[f64]>,
     pub dash_offset: f64,
 }
 
@@ -98,7 +101,7 @@ impl Default for StrokeStyle {
             cap: LineCap::Butt,
             join: LineJoin::Miter,
             miter_limit: 4.0,
-            dashes: Vec::new(),
+            dashes: Arc::new([]),
             dash_offset: 0.0,
         }
     }

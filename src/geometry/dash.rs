@@ -10,6 +10,52 @@
 
 use kurbo::{BezPath, ParamCurve, ParamCurveArclen, PathEl, PathSeg, Point, Rect, Shape};
 
+/// The arc length of the parts of `path` that can reach `visible` (`(min, max)` in the
+/// path's space), each segment's to about `accuracy`, and the number of runs they form: what
+/// the dashes of a stroke are made along (see [`super::stroke_outline`]). Linear in the
+/// path's size, with no allocation but the few pieces of one segment.
+pub fn visible_length(
+    path: &super::Path,
+    visible: (glam::DVec2, glam::DVec2),
+    accuracy: f64,
+) -> (f64, usize) {
+    use super::PathEl as E;
+    let rect = Rect::new(visible.0.x, visible.0.y, visible.1.x, visible.1.y);
+    let kp = |p: glam::DVec2| Point::new(p.x, p.y);
+    let (mut start, mut current) = (Point::ZERO, Point::ZERO);
+    let (mut length, mut runs, mut seen_last) = (0.0, 0, false);
+    let mut pieces = Vec::new();
+    for el in path.elements() {
+        let seg = match *el {
+            E::MoveTo(p) => {
+                (start, current, seen_last) = (kp(p), kp(p), false);
+                continue;
+            }
+            E::LineTo(p) => PathSeg::Line(kurbo::Line::new(current, kp(p))),
+            E::QuadTo(c, p) => PathSeg::Quad(kurbo::QuadBez::new(current, kp(c), kp(p))),
+            E::CubicTo(c1, c2, p) => {
+                PathSeg::Cubic(kurbo::CubicBez::new(current, kp(c1), kp(c2), kp(p)))
+            }
+            E::Close => PathSeg::Line(kurbo::Line::new(current, start)),
+        };
+        pieces.clear();
+        split_visible(seg, rect, 0, &mut pieces);
+        for &(piece, seen) in &pieces {
+            if seen {
+                runs += usize::from(!seen_last);
+                length += piece.arclen(accuracy);
+            }
+            seen_last = seen;
+        }
+        current = if matches!(el, E::Close) {
+            start
+        } else {
+            seg.end()
+        };
+    }
+    (length, runs)
+}
+
 /// A piece of a subpath that can reach the visible rectangle, and the arc length along its
 /// subpath at which it starts.
 pub(super) struct Run {

@@ -6,6 +6,7 @@ mod flatten;
 mod path;
 mod stroke;
 
+pub use dash::visible_length;
 pub use flatten::{flatten, DEFAULT_TOLERANCE};
 pub use path::{Path, PathEl};
 pub use stroke::stroke_outline;

@@ -3,8 +3,12 @@
 //! Coordinates are in the path's own space (SVG user units or device pixels); an affine
 //! transform maps Béziers exactly onto Béziers, so [`Path::transformed`] loses nothing but
 //! f64 rounding (relative 2⁻⁵³ of the coordinate).
+//!
+//! The elements are shared between clones (copy on write): a scene that draws one path many
+//! times — every instance of an SVG `use` — holds it once.
 
 use glam::{DAffine2, DVec2};
+use std::sync::Arc;
 
 /// One drawing command of a [`Path`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,7 +25,9 @@ pub enum PathEl {
     Close,
 }
 
-/// A sequence of contours. Fills close every contour implicitly.
+/// A sequence of contours. Fills close every contour implicitly. Cloning is O(1): clones
+/// share their elements until one of them is changed. Each element takes
+/// `size_of::<PathEl>()` (56) bytes.
 ///
 /// ```
 /// use prefilter::Path;
@@ -31,7 +37,7 @@ pub enum PathEl {
 /// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Path {
-    els: Vec<PathEl>,
+    els: Arc<Vec<PathEl>>,
 }
 
 impl Path {
@@ -40,9 +46,19 @@ impl Path {
         Self::default()
     }
 
+    /// A path of these elements, in order (no copy).
+    pub fn from_elements(els: Vec<PathEl>) -> Self {
+        Path { els: Arc::new(els) }
+    }
+
     /// The commands, in order.
     pub fn elements(&self) -> &[PathEl] {
         &self.els
+    }
+
+    /// Whether `self` and `other` share their elements (clones do until one is changed).
+    pub fn shares_elements_with(&self, other: &Path) -> bool {
+        Arc::ptr_eq(&self.els, &other.els)
     }
 
     /// Whether the path has no drawing command.
@@ -52,7 +68,7 @@ impl Path {
 
     /// Append a raw element.
     pub fn push(&mut self, el: PathEl) -> &mut Self {
-        self.els.push(el);
+        Arc::make_mut(&mut self.els).push(el);
         self
     }
 
@@ -172,7 +188,7 @@ impl Path {
                 PathEl::Close => PathEl::Close,
             })
             .collect();
-        Path { els }
+        Path::from_elements(els)
     }
 
     /// Whether every coordinate is finite.

@@ -8,7 +8,7 @@
 use super::{Path, PathEl};
 use crate::scene::{LineCap, LineJoin, StrokeStyle};
 use glam::DVec2;
-use kurbo::{BezPath, Cap, Join, PathEl as K, Point, Stroke, StrokeOpts};
+use kurbo::{BezPath, Cap, Join, ParamCurveArclen, PathEl as K, Point, Stroke, StrokeOpts};
 
 /// The fill outline of `path` stroked with `style`, in the same space as `path`, accurate to
 /// `tolerance` in that space. A stroke of zero or negative width has an empty outline.
@@ -47,17 +47,19 @@ pub fn stroke_outline(
             LineJoin::Bevel => Join::Bevel,
         })
         .with_miter_limit(style.miter_limit.max(1.0));
-    let dashes_valid = !style.dashes.is_empty()
-        && style.dashes.iter().all(|d| d.is_finite() && *d >= 0.0)
-        && style.dashes.iter().sum::<f64>() > 0.0;
     let tolerance = tolerance.max(1e-9);
     let mut outlines = Vec::new();
-    if dashes_valid {
-        let mut pattern = style.dashes.clone();
-        if pattern.len() % 2 == 1 {
-            // SVG repeats an odd dash list to make it even.
-            pattern.extend_from_within(..);
-        }
+    let pattern = &style.dashes[..];
+    let dashed = if pattern.len() > LONG_PATTERN {
+        // Validity is judged where the pattern is reached (see `window`).
+        !pattern.is_empty()
+    } else {
+        !pattern.is_empty()
+            && pattern.iter().all(|d| d.is_finite() && *d >= 0.0)
+            && pattern.iter().sum::<f64>() > 0.0
+    };
+    let mut solid = !dashed;
+    if dashed {
         match visible {
             Some((lo, hi)) => {
                 // Grow the rectangle by the farthest a miter or square cap reaches.
@@ -65,9 +67,22 @@ pub fn stroke_outline(
                     0.5 * style.width * style.miter_limit.max(std::f64::consts::SQRT_2) + tolerance;
                 let rect = kurbo::Rect::new(lo.x, lo.y, hi.x, hi.y).inflate(reach, reach);
                 for run in super::dash::visible_runs(&bez, rect, tolerance) {
-                    let dashed = stroke
-                        .clone()
-                        .with_dashes(style.dash_offset + run.start, pattern.clone());
+                    let phase = style.dash_offset + run.start;
+                    let dashed = if pattern.len() > LONG_PATTERN {
+                        let length: f64 = run.path.segments().map(|s| s.arclen(tolerance)).sum();
+                        // Arc lengths err by at most the accuracy per segment.
+                        let need = length * (1.0 + 1e-9)
+                            + tolerance * (run.path.elements().len() + 1) as f64;
+                        match window(pattern, phase, need) {
+                            Some((offset, used)) => stroke.clone().with_dashes(offset, used),
+                            None => {
+                                solid = true;
+                                break;
+                            }
+                        }
+                    } else {
+                        stroke.clone().with_dashes(phase, even(pattern))
+                    };
                     outlines.push(kurbo::stroke(
                         run.path,
                         &dashed,
@@ -77,16 +92,24 @@ pub fn stroke_outline(
                 }
             }
             None => {
-                let dashed = stroke.with_dashes(style.dash_offset, pattern);
-                outlines.push(kurbo::stroke(
-                    bez,
-                    &dashed,
-                    &StrokeOpts::default(),
-                    tolerance,
-                ));
+                let valid = pattern.iter().all(|d| d.is_finite() && *d >= 0.0)
+                    && pattern.iter().sum::<f64>() > 0.0;
+                if valid {
+                    let dashed = stroke.clone().with_dashes(style.dash_offset, even(pattern));
+                    outlines.push(kurbo::stroke(
+                        &bez,
+                        &dashed,
+                        &StrokeOpts::default(),
+                        tolerance,
+                    ));
+                } else {
+                    solid = true;
+                }
             }
         }
-    } else {
+    }
+    if solid {
+        outlines.clear();
         outlines.push(kurbo::stroke(
             bez,
             &stroke,
@@ -106,6 +129,73 @@ pub fn stroke_outline(
         });
     }
     result
+}
+
+/// Patterns longer than this are handed to the stroker only as far as each run reaches them,
+/// so a stroke costs what it draws, not the length of its pattern (one shared array of 10⁶
+/// entries on ten thousand short strokes).
+const LONG_PATTERN: usize = 64;
+
+/// The pattern with an odd entry count repeated once (SVG), as the stroker takes it.
+fn even(pattern: &[f64]) -> impl Iterator<Item = f64> + '_ {
+    let times = 1 + pattern.len() % 2;
+    pattern.iter().copied().cycle().take(times * pattern.len())
+}
+
+/// The part of `pattern` (odd counts repeated, as SVG does) that a run `need` long starting
+/// at arc length `phase` along the pattern uses: `(offset, entries)` to dash the run with,
+/// whose period ends far past the run so that it never repeats. Work and size follow the
+/// entries reached, plus one pass over the pattern when the phase wraps around it. `None`
+/// when a reached entry is negative or not finite, or the period is not positive: the stroke
+/// is then solid (as for an invalid pattern).
+fn window(pattern: &[f64], phase: f64, need: f64) -> Option<(f64, Vec<f64>)> {
+    let n = pattern.len() * (1 + pattern.len() % 2);
+    let entry = |i: usize| {
+        let d = pattern[i % pattern.len()];
+        (d.is_finite() && d >= 0.0).then_some(d)
+    };
+    let period = || -> Option<f64> {
+        let mut sum = 0.0;
+        for i in 0..n {
+            sum += entry(i)?;
+        }
+        (sum > 0.0 && sum.is_finite()).then_some(sum)
+    };
+    let mut phase = if phase >= 0.0 && phase.is_finite() {
+        phase
+    } else {
+        phase.rem_euclid(period()?)
+    };
+    // The dash-and-gap pair that holds the phase; `before` is where it starts.
+    let (mut i, mut before) = (0, 0.0);
+    loop {
+        if i == n {
+            // Past one period: wrap the phase (once; it is then below the period).
+            phase = phase.rem_euclid(period()?);
+            (i, before) = (0, 0.0);
+            continue;
+        }
+        let pair = entry(i)? + entry(i + 1)?;
+        if before + pair > phase {
+            break;
+        }
+        before += pair;
+        i += 2;
+    }
+    let mut used = Vec::new();
+    let (end, mut covered) = (phase + need, before);
+    let mut j = i;
+    while covered <= end {
+        let (on, off) = (entry(j % n)?, entry((j + 1) % n)?);
+        used.extend([on, off]);
+        covered += on + off;
+        j += 2;
+        if j - i >= n && covered - before <= 0.0 {
+            return None;
+        }
+    }
+    *used.last_mut()? += need + 1.0;
+    Some((phase - before, used))
 }
 
 /// SVG draws a cap on a subpath of zero length when caps are round (a disc) or square (an

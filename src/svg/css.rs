@@ -3,8 +3,19 @@
 //! Style sheets support simple selectors only: `*`, `tag`, `.class`, `#id` and compounds of
 //! them (`rect.a.b#c`), in comma lists. Rules with other selectors (combinators,
 //! pseudo-classes, attribute selectors) and at-rules are skipped and reported.
+//!
+//! Bounded work: the sheet is read in one pass (an at-rule is skipped by scanning forward,
+//! never by searching the rest of the text again); the selectors of a comma list share one
+//! declaration block; rules are indexed by their key (id, else first class, else tag, else
+//! universal), so an element is checked only against the rules that can match it; and the
+//! checks plus the declarations handed out over the whole document are bounded by
+//! [`MAX_CASCADE_WORK`], the memory of one element's declarations by the budget.
 
+use crate::budget::{bytes_of, Budget, Held};
+use crate::{Error, Result};
 use std::borrow::Cow;
+use std::cell::Cell;
+use std::collections::HashMap;
 
 /// One declaration: property name, value, `!important`.
 pub(crate) type Decl<'a> = (Cow<'a, str>, Cow<'a, str>, bool);
@@ -83,17 +94,42 @@ pub(crate) fn parse_declarations<'a>(text: &'a str, out: &mut Vec<Decl<'a>>) {
     }
 }
 
+/// Selector checks plus declarations handed out, over a whole document, at most: about a
+/// second of work. An ordinary document needs a few per element; this refuses sheets whose
+/// rules all match every element of a large document (rules × elements).
+pub(crate) const MAX_CASCADE_WORK: u64 = 1 << 25;
+
 /// Every declaration that applies to `node`, lowest priority first: presentation attributes,
-/// style sheet rules by specificity, the `style` attribute, then `!important` ones.
-pub(crate) fn declarations<'a>(node: roxmltree::Node<'a, '_>, sheet: &'a Sheet) -> Vec<Decl<'a>> {
-    let mut decls: Vec<Decl<'a>> = Vec::new();
+/// style sheet rules by specificity, the `style` attribute, then `!important` ones. The
+/// returned guard holds the budget for the list while the caller uses it.
+pub(crate) fn declarations<'a, 'b>(
+    node: roxmltree::Node<'a, '_>,
+    sheet: &'a Sheet,
+    budget: &'b Budget,
+) -> Result<(Vec<Decl<'a>>, Held<'b>)> {
+    let attributes = node.attributes().len();
+    let style = node.attribute("style");
+    let hits = sheet.matching(node, budget)?;
+    let from_sheet: usize = hits.iter().map(|&b| sheet.blocks[b as usize].len()).sum();
+    sheet.spend(from_sheet as u64)?;
+    // At most one declaration per attribute, per matched one, per two bytes of `style`.
+    let bound = attributes + from_sheet + style.map_or(0, |s| s.len() / 2 + 1);
+    let held = budget.hold(
+        "the style declarations of one element",
+        2 * bytes_of::<Decl>(bound),
+    )?;
+    let mut decls: Vec<Decl<'a>> = Vec::with_capacity(bound);
     for a in node.attributes() {
         if a.namespace().is_none() && PROPERTIES.contains(&a.name()) {
             decls.push((Cow::Borrowed(a.name()), Cow::Borrowed(a.value()), false));
         }
     }
-    sheet.declarations(node, &mut decls);
-    if let Some(style) = node.attribute("style") {
+    for b in hits {
+        for (n, v, imp) in &sheet.blocks[b as usize] {
+            decls.push((Cow::Borrowed(n.as_str()), Cow::Borrowed(v.as_str()), *imp));
+        }
+    }
+    if let Some(style) = style {
         parse_declarations(style, &mut decls);
     }
     if decls.iter().any(|d| d.2) {
@@ -101,7 +137,7 @@ pub(crate) fn declarations<'a>(node: roxmltree::Node<'a, '_>, sheet: &'a Sheet) 
         normal.extend(important);
         decls = normal;
     }
-    decls
+    Ok((decls, held))
 }
 
 /// A compound selector of simple parts.
@@ -110,6 +146,14 @@ struct Selector {
     tag: Option<String>,
     id: Option<String>,
     classes: Vec<String>,
+}
+
+/// Where a rule is filed: the part an element must have for the rule to match.
+enum Key<'s> {
+    Id(&'s str),
+    Class(&'s str),
+    Tag(&'s str),
+    Universal,
 }
 
 impl Selector {
@@ -148,52 +192,69 @@ impl Selector {
         Some(sel)
     }
 
+    fn key(&self) -> Key<'_> {
+        if let Some(id) = &self.id {
+            Key::Id(id)
+        } else if let Some(c) = self.classes.first() {
+            Key::Class(c)
+        } else if let Some(t) = &self.tag {
+            Key::Tag(t)
+        } else {
+            Key::Universal
+        }
+    }
+
     fn specificity(&self) -> u32 {
         (self.id.is_some() as u32) << 16
-            | (self.classes.len() as u32) << 8
+            | (self.classes.len().min(255) as u32) << 8
             | self.tag.is_some() as u32
     }
 
-    fn matches(&self, node: roxmltree::Node) -> bool {
-        if let Some(t) = &self.tag {
-            if node.tag_name().name() != t {
-                return false;
-            }
-        }
-        if let Some(id) = &self.id {
-            if node.attribute("id") != Some(id.as_str()) {
-                return false;
-            }
-        }
-        if !self.classes.is_empty() {
-            let class = node.attribute("class").unwrap_or("");
-            if !self
+    /// Whether the selector matches an element of this tag, id and (sorted) classes.
+    fn matches(&self, tag: &str, id: Option<&str>, classes: &[&str]) -> bool {
+        self.tag.as_deref().is_none_or(|t| t == tag)
+            && self.id.as_deref().is_none_or(|i| Some(i) == id)
+            && self
                 .classes
                 .iter()
-                .all(|c| class.split_ascii_whitespace().any(|k| k == c))
-            {
-                return false;
-            }
-        }
-        true
+                .all(|c| classes.binary_search(&c.as_str()).is_ok())
+    }
+
+    /// Bytes this selector takes in the sheet (an estimate with allocator overhead).
+    fn bytes(&self) -> u64 {
+        let strings = self.tag.iter().chain(&self.id).chain(&self.classes);
+        strings.map(|s| s.len() as u64 + 32).sum::<u64>() + bytes_of::<Rule>(1) + 16
     }
 }
 
+/// One selector of a rule, and the declaration block it shares with the rest of its list.
 #[derive(Debug)]
 struct Rule {
     selector: Selector,
-    decls: Vec<(String, String, bool)>,
+    block: u32,
 }
 
 /// The rules of every `<style>` element of a document, in order.
 #[derive(Debug, Default)]
 pub(crate) struct Sheet {
     rules: Vec<Rule>,
+    /// Declaration blocks in source order, each shared by the selectors of its rule.
+    blocks: Vec<Vec<(String, String, bool)>>,
+    /// Rule indices by key.
+    by_id: HashMap<String, Vec<u32>>,
+    by_class: HashMap<String, Vec<u32>>,
+    by_tag: HashMap<String, Vec<u32>>,
+    universal: Vec<u32>,
+    /// Cascade work done so far (see [`MAX_CASCADE_WORK`]).
+    work: Cell<u64>,
 }
 
 impl Sheet {
-    /// Add the rules of one style sheet; returns `false` if some rule was skipped.
-    pub fn add(&mut self, text: &str) -> bool {
+    /// Add the rules of one style sheet, charging what they take to `held` (they live as
+    /// long as the reader). Returns `false` if some rule was skipped.
+    pub fn add(&mut self, text: &str, held: &mut Held) -> Result<bool> {
+        // Two cleaned copies of the text exist while it is read.
+        let _copies = held.budget().hold("a style sheet", 2 * text.len() as u64)?;
         let text = strip_comments(text).replace("<!--", "").replace("-->", "");
         let mut rest = text.as_str();
         let mut all = true;
@@ -204,14 +265,12 @@ impl Sheet {
             }
             if rest.starts_with('@') {
                 all = false;
-                // Skip the at-rule: up to `;` or its whole `{ … }` block.
-                let semi = rest.find(';');
-                let brace = rest.find('{');
-                rest = match (semi, brace) {
-                    (Some(s), Some(b)) if s < b => &rest[s + 1..],
-                    (Some(s), None) => &rest[s + 1..],
-                    (_, Some(b)) => skip_block(&rest[b..]),
-                    (None, None) => "",
+                // Skip the at-rule: up to `;` or its whole `{ … }` block, whichever comes
+                // first (one forward scan, so skipping is linear in the text).
+                rest = match rest.find([';', '{']) {
+                    Some(i) if rest.as_bytes()[i] == b';' => &rest[i + 1..],
+                    Some(i) => skip_block(&rest[i..]),
+                    None => "",
                 };
                 continue;
             }
@@ -226,41 +285,103 @@ impl Sheet {
             rest = after.get(close + 1..).unwrap_or("");
             let mut decls = Vec::new();
             parse_declarations(block, &mut decls);
-            let decls: Vec<(String, String, bool)> = decls
-                .into_iter()
-                .map(|(n, v, i)| (n.into_owned(), v.into_owned(), i))
-                .collect();
+            let bytes = decls
+                .iter()
+                .map(|(n, v, _)| (n.len() + v.len()) as u64 + 64)
+                .sum::<u64>()
+                + bytes_of::<Vec<(String, String, bool)>>(2);
+            held.grow("style sheet declarations", bytes)?;
+            let index = self.blocks.len() as u32;
+            self.blocks.push(
+                decls
+                    .into_iter()
+                    .map(|(n, v, i)| (n.into_owned(), v.into_owned(), i))
+                    .collect(),
+            );
             for s in selectors.split(',') {
-                match Selector::parse(s) {
-                    Some(selector) => self.rules.push(Rule {
-                        selector,
-                        decls: decls.clone(),
-                    }),
-                    None => all = false,
+                let Some(selector) = Selector::parse(s) else {
+                    all = false;
+                    continue;
+                };
+                let bytes = selector.bytes();
+                held.grow("style sheet selectors", bytes)?;
+                let rule = self.rules.len() as u32;
+                let file = |map: &mut HashMap<String, Vec<u32>>, name: &str| {
+                    map.entry(name.to_string()).or_default().push(rule)
+                };
+                match selector.key() {
+                    Key::Id(n) => file(&mut self.by_id, n),
+                    Key::Class(n) => file(&mut self.by_class, n),
+                    Key::Tag(n) => file(&mut self.by_tag, n),
+                    Key::Universal => self.universal.push(rule),
+                }
+                self.rules.push(Rule {
+                    selector,
+                    block: index,
+                });
+            }
+        }
+        Ok(all)
+    }
+
+    /// Count `units` of cascade work; an error past [`MAX_CASCADE_WORK`].
+    fn spend(&self, units: u64) -> Result<()> {
+        let work = self.work.get().saturating_add(units);
+        self.work.set(work);
+        if work > MAX_CASCADE_WORK {
+            return Err(Error::Budget(format!(
+                "over the style sheet budget of {MAX_CASCADE_WORK} selector checks and \
+                 declarations: {} rules matched against the document's elements need more",
+                self.rules.len()
+            )));
+        }
+        Ok(())
+    }
+
+    /// The declaration blocks matching `node`, in cascade order (by specificity, then source
+    /// order). A block matched by several selectors of its list counts once, at the highest
+    /// specificity among them, which is where the cascade puts it.
+    fn matching(&self, node: roxmltree::Node, budget: &Budget) -> Result<Vec<u32>> {
+        if self.rules.is_empty() {
+            return Ok(Vec::new());
+        }
+        let tag = node.tag_name().name();
+        let id = node.attribute("id");
+        let class = node.attribute("class").unwrap_or("");
+        let _classes_held = budget.hold(
+            "the classes of one element",
+            bytes_of::<&str>(class.len() / 2 + 1),
+        )?;
+        let mut classes: Vec<&str> = class.split_ascii_whitespace().collect();
+        classes.sort_unstable();
+        classes.dedup();
+        let keys = id
+            .map(Key::Id)
+            .into_iter()
+            .chain(classes.iter().map(|c| Key::Class(c)))
+            .chain([Key::Tag(tag), Key::Universal]);
+        let mut hits: Vec<(u32, u32)> = Vec::new();
+        for key in keys {
+            self.spend(1)?;
+            let rules = match key {
+                Key::Id(n) => self.by_id.get(n),
+                Key::Class(n) => self.by_class.get(n),
+                Key::Tag(n) => self.by_tag.get(n),
+                Key::Universal => Some(&self.universal),
+            };
+            for &r in rules.into_iter().flatten() {
+                let rule = &self.rules[r as usize];
+                self.spend(1 + rule.selector.classes.len() as u64)?;
+                if rule.selector.matches(tag, id, &classes) {
+                    hits.push((rule.block, rule.selector.specificity()));
                 }
             }
         }
-        all
-    }
-
-    /// Append the declarations of the rules matching `node`, by specificity then order.
-    pub fn declarations<'a>(&'a self, node: roxmltree::Node, out: &mut Vec<Decl<'a>>) {
-        if self.rules.is_empty() {
-            return;
-        }
-        let mut hits: Vec<(u32, usize)> = self
-            .rules
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.selector.matches(node))
-            .map(|(i, r)| (r.selector.specificity(), i))
-            .collect();
-        hits.sort_unstable();
-        for (_, i) in hits {
-            for (n, v, imp) in &self.rules[i].decls {
-                out.push((Cow::Borrowed(n.as_str()), Cow::Borrowed(v.as_str()), *imp));
-            }
-        }
+        // One hit per block, at its highest specificity.
+        hits.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(b.1.cmp(&a.1)));
+        hits.dedup_by_key(|h| h.0);
+        hits.sort_unstable_by_key(|&(block, spec)| (spec, block));
+        Ok(hits.into_iter().map(|(block, _)| block).collect())
     }
 }
 

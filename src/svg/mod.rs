@@ -8,6 +8,8 @@
 //! [`Document::unsupported`].
 
 mod css;
+mod dashes;
+mod entities;
 mod paint;
 mod path_data;
 mod shapes;
@@ -15,6 +17,7 @@ mod style;
 mod tree;
 mod units;
 
+use crate::budget::{Budget, Held, DEFAULT_MAX_MEMORY};
 use crate::scene::{Group, Node, Scene};
 use crate::{Error, Result};
 use glam::{DAffine2, DVec2};
@@ -38,20 +41,64 @@ pub struct Document {
     pub unsupported: Vec<String>,
 }
 
-/// Parse SVG text. Errors: [`Error::Svg`] for malformed XML, a root that is not `<svg>` or a
-/// broken structure; [`Error::InvalidNumber`] for numbers that overflow f64 or geometry that
-/// becomes non-finite.
+/// Bytes the XML tree takes per node and per attribute (roxmltree's records, with the slack
+/// of the vectors they grow in).
+const XML_NODE_BYTES: u64 = 128;
+const XML_ATTRIBUTE_BYTES: u64 = 96;
+/// Bytes per piece of text an entity reference adds before the pieces are merged.
+const XML_PIECE_BYTES: u64 = 32;
+
+/// Parse SVG text with the default memory budget ([`DEFAULT_MAX_MEMORY`]): see
+/// [`parse_with`].
 pub fn parse(text: &str) -> Result<Document> {
+    parse_with(text, &Budget::new(DEFAULT_MAX_MEMORY))
+}
+
+/// Parse SVG text, charging to `budget` everything the document makes the reader allocate,
+/// before it is allocated: the text entity references expand to (counted before the XML
+/// parser expands anything), the XML tree, style sheet rules, the element stack, the scene's
+/// items and paths (a path shared by `use` instances is charged once), dash arrays, and the
+/// dashes a stroke will make. What the returned document holds stays charged (the render
+/// that follows shares the budget); the reader's own tables are released when it returns.
+///
+/// Errors: [`Error::Budget`] when the document needs more than the budget; [`Error::Svg`] for
+/// malformed XML, a root that is not `<svg>` or a broken structure;
+/// [`Error::InvalidNumber`] for numbers that overflow f64 or geometry that becomes
+/// non-finite.
+pub fn parse_with(text: &str, budget: &Budget) -> Result<Document> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
         return Err(Error::Svg("empty document".into()));
     }
+    // Entity expansion is counted and charged before roxmltree makes any of it.
+    let expansion = entities::expansion(text);
+    let _expanded = budget.hold(
+        "expanded XML text",
+        expansion
+            .bytes
+            .saturating_mul(2)
+            .saturating_add(expansion.references.saturating_mul(XML_PIECE_BYTES)),
+    )?;
+    let nodes_limit = (budget.remaining() / XML_NODE_BYTES).min(u32::MAX as u64) as u32;
     let opts = roxmltree::ParsingOptions {
         allow_dtd: true,
+        nodes_limit,
         ..Default::default()
     };
-    let doc = roxmltree::Document::parse_with_options(text, opts)
-        .map_err(|e| Error::Svg(format!("malformed XML: {e}")))?;
+    let doc = roxmltree::Document::parse_with_options(text, opts).map_err(|e| match e {
+        roxmltree::Error::NodesLimitReached => {
+            // What the refused tree needs, at least: one more node than the limit.
+            budget
+                .charge(
+                    "the XML tree",
+                    (nodes_limit as u64 + 1).saturating_mul(XML_NODE_BYTES),
+                )
+                .err()
+                .unwrap_or_else(|| Error::Svg(format!("malformed XML: {e}")))
+        }
+        e => Error::Svg(format!("malformed XML: {e}")),
+    })?;
+    let _tree = tree_charge(&doc, budget)?;
     let root = doc.root_element();
     if root.tag_name().name() != "svg" {
         return Err(Error::Svg(format!(
@@ -65,8 +112,20 @@ pub fn parse(text: &str) -> Result<Document> {
             root.tag_name().namespace().unwrap_or("")
         )));
     }
-    let reader = Reader::new(&doc);
+    let reader = Reader::new(&doc, budget)?;
     read_root(reader, root)
+}
+
+/// Charge the XML tree's nodes and attributes, held while the tree lives. The node count is
+/// bounded before parsing (roxmltree's node limit, from the budget); attributes each take
+/// at least four bytes of text, so they are bounded by the text, which the caller holds.
+fn tree_charge<'b>(doc: &roxmltree::Document, budget: &'b Budget) -> Result<Held<'b>> {
+    let nodes = doc.descendants().count() as u64;
+    let attributes: u64 = doc.descendants().map(|n| n.attributes().len() as u64).sum();
+    budget.hold(
+        "the XML tree",
+        nodes * XML_NODE_BYTES + attributes * XML_ATTRIBUTE_BYTES,
+    )
 }
 
 /// Read a file: [`Error::Io`] (with the path) if unreadable; [`Error::Svg`] if empty, not
@@ -211,6 +270,7 @@ fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Docum
         ));
     }
     let mut scene = Scene::new(w, h);
+    r.canvas = DVec2::new(w, h);
     if style.display_none || style.opacity <= 0.0 {
         return Ok(r.finish(scene));
     }

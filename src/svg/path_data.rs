@@ -1,16 +1,24 @@
 //! Path data (the `d` attribute) to a [`Path`], in f64.
 
 use super::units::{has_overflow, overflow};
+use crate::budget::{bytes_of, Budget};
 use crate::geometry::{Path, PathEl};
 use crate::Result;
 use glam::DVec2;
 use std::f64::consts::{FRAC_PI_8, TAU};
 use svgtypes::{PathParser, PathSegment};
 
+/// Elements one path data segment can add: an arc makes up to 16 cubics, and a drawing
+/// command after a close first repeats the move.
+const MAX_ELEMENTS_PER_SEGMENT: usize = 17;
+
 /// Path data (`d`) to a path: every command, absolute and relative, implicit repetitions,
 /// S/T reflections, arcs as cubics. Data after an error is dropped (SVG renders up to it);
 /// an overflowing number is an error. `None` when nothing is drawn.
-pub(crate) fn parse_path_data(d: &str) -> Result<Option<Path>> {
+///
+/// The elements are built in place, in one vector whose growth is charged to `budget` before
+/// it happens; the path keeps 56 bytes per element (the slack is given back at the end).
+pub(crate) fn parse_path_data(d: &str, budget: &Budget) -> Result<Option<Path>> {
     let mut b = Builder::default();
     for seg in PathParser::from(d) {
         let seg = match seg {
@@ -22,16 +30,17 @@ pub(crate) fn parse_path_data(d: &str) -> Result<Option<Path>> {
                 break;
             }
         };
+        b.reserve(budget)?;
         b.segment(seg);
     }
     let mut els = b.els;
     if matches!(els.last(), Some(PathEl::MoveTo(_))) {
         els.pop();
     }
-    let mut p = Path::new();
-    for el in els {
-        p.push(el);
-    }
+    let slack = els.capacity() - els.len();
+    els.shrink_to_fit();
+    budget.release(bytes_of::<PathEl>(slack));
+    let p = Path::from_elements(els);
     if !p.is_finite() {
         return Err(overflow("d", d));
     }
@@ -51,6 +60,19 @@ struct Builder {
 }
 
 impl Builder {
+    /// Room for one more segment, the growth charged to `budget` first (doubling, so the
+    /// charges add up to at most twice the final size).
+    fn reserve(&mut self, budget: &Budget) -> Result<()> {
+        let (len, cap) = (self.els.len(), self.els.capacity());
+        if len + MAX_ELEMENTS_PER_SEGMENT <= cap {
+            return Ok(());
+        }
+        let grown = (2 * cap).max(len + MAX_ELEMENTS_PER_SEGMENT).max(64);
+        budget.charge("path data", bytes_of::<PathEl>(grown - cap))?;
+        self.els.reserve_exact(grown - len);
+        Ok(())
+    }
+
     fn move_to(&mut self, p: DVec2) {
         // A moveto that draws nothing is replaced by the next one.
         if matches!(self.els.last(), Some(PathEl::MoveTo(_))) {

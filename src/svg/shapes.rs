@@ -1,23 +1,39 @@
 //! Basic shapes to [`Path`]s in user units, keeping each element's kind, and their draw items.
 
+use super::dashes::{plan, Dashing, Patterns};
 use super::layer;
 use super::paint::resolve_paint;
 use super::path_data::parse_path_data;
 use super::style::{length_attr, Computed};
 use super::units::{parse_number_list, Axis, Units};
-use crate::geometry::Path;
+use crate::budget::{bytes_of, Budget};
+use crate::geometry::{Path, PathEl};
 use crate::scene::{ElementKind, Node, Shape, StrokeStyle, Style};
 use crate::{Error, Result};
-use glam::DAffine2;
+use glam::{DAffine2, DVec2};
+use std::sync::Arc;
 
 /// Elements that draw a shape.
 pub(crate) const SHAPES: &[&str] = &[
     "rect", "circle", "ellipse", "line", "polyline", "polygon", "path",
 ];
 
+/// What the items are drawn onto: the canvas in scene pixels, the budget, and what is known
+/// of the dash patterns met so far.
+pub(crate) struct Target<'t, 'b> {
+    pub canvas: DVec2,
+    pub budget: &'b Budget,
+    pub patterns: &'t mut Patterns<'b>,
+}
+
 /// The path and kind of a shape element, or `None` when it does not render (zero or negative
-/// size, too few points, empty path data).
-pub(crate) fn geometry(node: roxmltree::Node, u: &Units) -> Result<Option<(Path, ElementKind)>> {
+/// size, too few points, empty path data). The path is charged to `budget` (56 bytes an
+/// element) before it is built; path data and points as they grow.
+pub(crate) fn geometry(
+    node: roxmltree::Node,
+    u: &Units,
+    budget: &Budget,
+) -> Result<Option<(Path, ElementKind)>> {
     let len = |name: &str, axis: Axis| -> Result<Option<f64>> {
         Ok(length_attr(node, name)?.map(|l| u.resolve(l, axis)))
     };
@@ -90,29 +106,39 @@ pub(crate) fn geometry(node: roxmltree::Node, u: &Units) -> Result<Option<(Path,
             (p, ElementKind::Line { x1, y1, x2, y2 })
         }
         name @ ("polyline" | "polygon") => {
-            let (mut v, _) = parse_number_list("points", node.attribute("points").unwrap_or(""))?;
+            let points = node.attribute("points").unwrap_or("");
+            // At most one number per two bytes of text, while the list is read.
+            let _numbers = budget.hold("a points list", bytes_of::<f64>(points.len() / 2 + 1))?;
+            let (mut v, _) = parse_number_list("points", points)?;
             v.truncate(v.len() / 2 * 2);
             if v.len() < 4 {
                 return Ok(None);
             }
-            let mut p = Path::new();
-            p.move_to(v[0], v[1]);
-            for xy in v[2..].chunks_exact(2) {
-                p.line_to(xy[0], xy[1]);
-            }
+            budget.charge("points", bytes_of::<PathEl>(v.len() / 2 + 1))?;
+            let mut els = Vec::with_capacity(v.len() / 2 + 1);
+            els.push(PathEl::MoveTo(DVec2::new(v[0], v[1])));
+            els.extend(
+                v[2..]
+                    .chunks_exact(2)
+                    .map(|xy| PathEl::LineTo(DVec2::new(xy[0], xy[1]))),
+            );
             if name == "polygon" {
-                p.close();
-                (p, ElementKind::Polygon)
+                els.push(PathEl::Close);
+                (Path::from_elements(els), ElementKind::Polygon)
             } else {
-                (p, ElementKind::Polyline)
+                (Path::from_elements(els), ElementKind::Polyline)
             }
         }
-        "path" => match parse_path_data(node.attribute("d").unwrap_or(""))? {
+        "path" => match parse_path_data(node.attribute("d").unwrap_or(""), budget)? {
             Some(p) => (p, ElementKind::Path),
             None => return Ok(None),
         },
         _ => return Ok(None),
     };
+    if !matches!(node.tag_name().name(), "path" | "polyline" | "polygon") {
+        // A basic shape: a few dozen elements at most, charged as made.
+        budget.charge("shapes", bytes_of::<PathEl>(out.0.elements().len()))?;
+    }
     if !out.0.is_finite() {
         let name = node.tag_name().name();
         return Err(Error::InvalidNumber(format!(
@@ -123,13 +149,15 @@ pub(crate) fn geometry(node: roxmltree::Node, u: &Units) -> Result<Option<(Path,
 }
 
 /// The draw items of a shape: its fill, then its stroke (the reverse with `paint-order`),
-/// with element opacity folded in or as a layer. Nothing when hidden or degenerate.
+/// with element opacity folded in or as a layer. Nothing when hidden or degenerate. A dashed
+/// stroke is planned against the target first (see [`super::dashes`]).
 pub(crate) fn items(
     name: &str,
     path: Path,
     kind: ElementKind,
     transform: DAffine2,
     s: &Computed,
+    target: &mut Target,
     report: &mut dyn FnMut(&str),
 ) -> Result<Vec<Node>> {
     if !transform.is_finite() {
@@ -167,8 +195,8 @@ pub(crate) fn items(
             kind,
         });
     }
-    if let Some(color) = stroke {
-        let stroke = StrokeStyle {
+    if let Some(mut color) = stroke {
+        let mut stroke = StrokeStyle {
             width: s.stroke_width,
             cap: s.cap,
             join: s.join,
@@ -176,6 +204,24 @@ pub(crate) fn items(
             dashes: s.dashes.clone(),
             dash_offset: s.dash_offset,
         };
+        if !stroke.dashes.is_empty() {
+            let facts = target.patterns.facts(&stroke.dashes)?;
+            match plan(
+                name,
+                &path,
+                transform,
+                &stroke,
+                facts,
+                target.canvas,
+                target.budget,
+            )? {
+                Dashing::Dashed => {}
+                Dashing::MeanCoverage(fraction) => {
+                    stroke.dashes = Arc::new([]);
+                    color = color.with_opacity(fraction);
+                }
+            }
+        }
         items.push(Shape {
             path,
             transform,

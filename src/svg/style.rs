@@ -6,8 +6,10 @@ use super::paint::{color, parse_paint, url_id, Paint};
 use super::units::{
     self, parse_fraction, parse_length, parse_length_list, Axis, Length, Unit, Units,
 };
+use crate::budget::{bytes_of, Budget};
 use crate::scene::{Color, FillRule, LineCap, LineJoin};
 use crate::Result;
+use std::sync::Arc;
 use svgtypes::{PaintOrder, PaintOrderKind};
 
 /// The computed values of the properties this reader uses.
@@ -22,8 +24,9 @@ pub(crate) struct Computed {
     pub cap: LineCap,
     pub join: LineJoin,
     pub miter_limit: f64,
-    /// Resolved dash lengths (even count, positive sum), or empty for solid.
-    pub dashes: Vec<f64>,
+    /// Resolved dash lengths (even count, positive sum), or empty for solid; shared with
+    /// every element that inherits them.
+    pub dashes: Arc<[f64]>,
     pub dash_offset: f64,
     pub color: Color,
     pub visible: bool,
@@ -51,7 +54,7 @@ impl Default for Computed {
             cap: LineCap::Butt,
             join: LineJoin::Miter,
             miter_limit: 4.0,
-            dashes: Vec::new(),
+            dashes: Arc::new([]),
             dash_offset: 0.0,
             color: Color::BLACK,
             visible: true,
@@ -103,25 +106,41 @@ fn opacity(name: &str, value: &str, parent: f32) -> Result<Option<f32>> {
     Ok(parse_fraction(name, value)?.map(|v| v.clamp(0.0, 1.0) as f32))
 }
 
-fn dash_array(value: &str, u: &Units) -> Result<Option<Vec<f64>>> {
+/// A `stroke-dasharray` value: `Some(empty)` for solid, `None` when invalid (ignored). The
+/// list is charged to `budget` before it is made: transiently at most one 16-byte length per
+/// two bytes of text while parsing, and 8 bytes per entry (twice that for an odd count,
+/// which SVG repeats) for the array the document keeps.
+fn dash_array(value: &str, u: &Units, budget: &Budget) -> Result<Option<Arc<[f64]>>> {
     if value == "none" {
-        return Ok(Some(Vec::new()));
+        return Ok(Some(Arc::new([])));
     }
+    let _parsing = budget.hold(
+        "a stroke-dasharray list",
+        bytes_of::<Length>(value.len() / 2 + 1),
+    )?;
     let (list, complete) = parse_length_list("stroke-dasharray", value)?;
     if !complete || list.is_empty() {
         return Ok(None);
     }
     if list.iter().any(|l| l.n < 0.0) {
-        return Ok(Some(Vec::new()));
+        return Ok(Some(Arc::new([])));
     }
-    let mut d: Vec<f64> = list.iter().map(|l| u.resolve(*l, Axis::Other)).collect();
-    if d.iter().sum::<f64>() <= 0.0 || !d.iter().all(|v| v.is_finite()) {
-        return Ok(Some(Vec::new()));
+    let entries = list.len() * (1 + list.len() % 2);
+    budget.charge("a stroke-dasharray array", 2 * bytes_of::<f64>(entries))?;
+    let mut d: Vec<f64> = Vec::with_capacity(entries);
+    d.extend(list.iter().map(|l| u.resolve(*l, Axis::Other)));
+    let valid = d.iter().sum::<f64>() > 0.0 && d.iter().all(|v| v.is_finite());
+    if !valid {
+        budget.release(2 * bytes_of::<f64>(entries));
+        return Ok(Some(Arc::new([])));
     }
     if d.len() % 2 == 1 {
         d.extend_from_within(..);
     }
-    Ok(Some(d))
+    let shared: Arc<[f64]> = d.into();
+    // The vector is gone; the shared array stays with the document.
+    budget.release(bytes_of::<f64>(entries));
+    Ok(Some(shared))
 }
 
 /// The style of an element from its parent's and its own declarations. `units` carries the
@@ -131,6 +150,7 @@ pub(crate) fn compute<'t>(
     parent: &Computed,
     units: &Units,
     tag_of: &dyn Fn(&str) -> Option<&'t str>,
+    budget: &Budget,
 ) -> Result<Computed> {
     let mut c = Computed {
         opacity: 1.0,
@@ -227,7 +247,7 @@ pub(crate) fn compute<'t>(
             "stroke-dasharray" => {
                 if inherit {
                     c.dashes = parent.dashes.clone();
-                } else if let Some(d) = dash_array(value, &u)? {
+                } else if let Some(d) = dash_array(value, &u, budget)? {
                     c.dashes = d;
                 }
             }

@@ -1,6 +1,7 @@
 //! The tree walk: containers, viewports, `use`, `switch`, with an explicit stack.
 
 use super::css::{declarations, Sheet};
+use super::dashes::Patterns;
 use super::style::{self, compute, Computed};
 use super::units::{
     parse_aspect, parse_transform, parse_view_box, view_box_transform, Axis, Length, Units,
@@ -9,6 +10,7 @@ use super::{
     is_svg, layer, shapes, Document, ANIMATION, MAX_LAYER_DEPTH, MAX_USE_ELEMENTS, RENDERABLE,
     UNSUPPORTED, XLINK_NS,
 };
+use crate::budget::{bytes_of, Budget, Held};
 use crate::geometry::Path;
 use crate::scene::{ElementKind, Node, Scene};
 use crate::{Error, Result};
@@ -49,56 +51,76 @@ enum Action<'a, 'i> {
 }
 
 pub(super) struct Reader<'a, 'i> {
+    /// Where everything the document makes us allocate is charged first.
+    pub budget: &'a Budget,
+    /// The canvas in scene pixels (the root's size), which bounds what a stroke's dashes
+    /// can show.
+    pub canvas: DVec2,
     ids: HashMap<&'a str, XNode<'a, 'i>>,
     sheet: Sheet,
+    /// What the reader's own tables (ids, style sheet) hold until it is done.
+    tables: Held<'a>,
     unsupported: Vec<String>,
     /// Containers on the stack, to refuse `use` cycles.
     active: HashSet<NodeId>,
-    /// `use` frames on the stack; geometry is cached while inside one.
+    /// `use` frames on the stack; geometry is cached (shared) while inside one.
     uses: usize,
-    cache: HashMap<NodeId, Option<(Path, ElementKind)>>,
+    /// Geometry of shapes drawn inside `use`, by element and the units it was resolved with:
+    /// every instance shares one path.
+    cache: HashMap<NodeId, (Units, Option<(Path, ElementKind)>)>,
     /// Elements visited inside `use` frames.
     instances: usize,
+    patterns: Patterns<'a>,
 }
 
+/// Bytes one scene item takes, with the slack of the vector it is pushed to.
+const ITEM_BYTES: u64 = 2 * std::mem::size_of::<Node>() as u64;
+
 impl<'a, 'i> Reader<'a, 'i> {
-    pub fn new(doc: &'a roxmltree::Document<'i>) -> Self {
+    pub fn new(doc: &'a roxmltree::Document<'i>, budget: &'a Budget) -> Result<Self> {
         let mut r = Reader {
+            budget,
+            canvas: DVec2::ZERO,
             ids: HashMap::new(),
             sheet: Sheet::default(),
+            tables: budget.hold("the reader's tables", 0)?,
             unsupported: Vec::new(),
             active: HashSet::new(),
             uses: 0,
             cache: HashMap::new(),
             instances: 0,
+            patterns: Patterns::new(budget)?,
         };
         for n in doc.descendants().filter(|n| n.is_element()) {
             if let Some(id) = n.attribute("id") {
-                r.ids.entry(id).or_insert(n);
+                if !r.ids.contains_key(id) {
+                    r.tables.grow("the id table", 64)?;
+                    r.ids.insert(id, n);
+                }
             }
             if n.tag_name().name() == "style" && is_svg(n) {
                 if !matches!(n.attribute("type"), None | Some("text/css") | Some("")) {
                     continue;
                 }
+                let len: usize = n.children().filter_map(|c| c.text()).map(str::len).sum();
+                let _text = budget.hold("a style sheet", len as u64)?;
                 let text: String = n.children().filter_map(|c| c.text()).collect();
-                if !r.sheet.add(&text) {
+                if !r.sheet.add(&text, &mut r.tables)? {
                     r.report("style element");
                 }
             }
         }
-        r
+        Ok(r)
     }
 
     pub fn report(&mut self, kind: &str) {
-        if !self.unsupported.iter().any(|k| k == kind) {
-            self.unsupported.push(kind.to_string());
-        }
+        note(&mut self.unsupported, kind);
     }
 
     pub fn style(&self, node: XNode, parent: &Ctx, units: &Units) -> Result<Computed> {
-        let decls = declarations(node, &self.sheet);
+        let (decls, _held) = declarations(node, &self.sheet, self.budget)?;
         let tag_of = |id: &str| self.ids.get(id).map(|n| n.tag_name().name());
-        compute(&decls, &parent.style, units, &tag_of)
+        compute(&decls, &parent.style, units, &tag_of, self.budget)
     }
 
     pub fn finish(self, scene: Scene) -> Document {
@@ -109,9 +131,13 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     /// Walk a container and everything below it with an explicit stack; its draw items.
+    /// Each frame on the stack is charged while it is there, so nesting depth costs budget.
     pub fn walk(&mut self, top: Frame<'a, 'i>) -> Result<Vec<Node>> {
+        let budget = self.budget;
+        let frame_bytes = bytes_of::<Frame>(2);
         self.active.insert(top.owner);
         let mut stack = vec![top];
+        let mut held = vec![budget.hold("the element stack", frame_bytes)?];
         loop {
             let f = stack.last_mut().expect("stack holds the top frame");
             if let Some(node) = f.next.take() {
@@ -122,7 +148,10 @@ impl<'a, 'i> Reader<'a, 'i> {
                 let f = stack.last().expect("stack holds the top frame");
                 match self.visit(node, &f.ctx, use_size)? {
                     Action::Skip => {}
-                    Action::Draw(nodes) => stack.last_mut().expect("frame").out.extend(nodes),
+                    Action::Draw(nodes) => {
+                        budget.charge("scene items", ITEM_BYTES * nodes.len() as u64)?;
+                        stack.last_mut().expect("frame").out.extend(nodes)
+                    }
                     Action::Enter(mut frame) => {
                         frame.layers = layers + (frame.opacity < 1.0) as usize;
                         if frame.layers > MAX_LAYER_DEPTH {
@@ -134,12 +163,14 @@ impl<'a, 'i> Reader<'a, 'i> {
                             self.uses += 1;
                         }
                         self.active.insert(frame.owner);
+                        held.push(budget.hold("the element stack", frame_bytes)?);
                         stack.push(*frame);
                     }
                 }
                 continue;
             }
             let done = stack.pop().expect("stack holds the top frame");
+            held.pop();
             self.active.remove(&done.owner);
             if done.use_size.is_some() {
                 self.uses -= 1;
@@ -362,14 +393,18 @@ impl<'a, 'i> Reader<'a, 'i> {
     /// A shape element's draw items: fill then stroke (or the reverse with `paint-order`).
     fn draw(&mut self, node: XNode<'a, 'i>, ctx: Ctx) -> Result<Action<'a, 'i>> {
         let name = node.tag_name().name();
-        // Geometry without units is the same wherever a `use` puts it: parse it once.
-        let cacheable = self.uses > 0 && matches!(name, "path" | "polyline" | "polygon");
-        let geometry = match self.cache.get(&node.id()) {
-            Some(g) if cacheable => g.clone(),
-            _ => {
-                let g = shapes::geometry(node, &ctx.units)?;
-                if cacheable {
-                    self.cache.insert(node.id(), g.clone());
+        // A shape is the same wherever a `use` puts it when its lengths resolve the same:
+        // every instance then shares one path (clones of a path share its elements).
+        let cached = match self.cache.get(&node.id()) {
+            Some((units, g)) if self.uses > 0 && *units == ctx.units => Some(g.clone()),
+            _ => None,
+        };
+        let geometry = match cached {
+            Some(g) => g,
+            None => {
+                let g = shapes::geometry(node, &ctx.units, self.budget)?;
+                if self.uses > 0 {
+                    self.cache.insert(node.id(), (ctx.units, g.clone()));
                 }
                 g
             }
@@ -377,8 +412,22 @@ impl<'a, 'i> Reader<'a, 'i> {
         let Some((path, kind)) = geometry else {
             return Ok(Action::Skip);
         };
-        let mut report = |k: &str| self.report(k);
-        let nodes = shapes::items(name, path, kind, ctx.transform, &ctx.style, &mut report)?;
+        let mut target = shapes::Target {
+            canvas: self.canvas,
+            budget: self.budget,
+            patterns: &mut self.patterns,
+        };
+        let unsupported = &mut self.unsupported;
+        let mut report = |k: &str| note(unsupported, k);
+        let (t, style) = (ctx.transform, &ctx.style);
+        let nodes = shapes::items(name, path, kind, t, style, &mut target, &mut report)?;
         Ok(Action::Draw(nodes))
+    }
+}
+
+/// Add `kind` to the unsupported kinds, once.
+fn note(unsupported: &mut Vec<String>, kind: &str) {
+    if !unsupported.iter().any(|k| k == kind) {
+        unsupported.push(kind.to_string());
     }
 }

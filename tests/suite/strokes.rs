@@ -27,7 +27,7 @@ fn dashed(cap: LineCap) -> StrokeStyle {
         width: 3.0,
         cap,
         join: LineJoin::Miter,
-        dashes: vec![7.0, 3.5, 1.0, 3.5],
+        dashes: vec![7.0, 3.5, 1.0, 3.5].into(),
         dash_offset: 2.25,
         ..StrokeStyle::default()
     }

@@ -602,14 +602,14 @@ fn stroke_properties() {
         (k.width, k.cap, k.join, k.miter_limit),
         (3.0, LineCap::Round, LineJoin::Bevel, 10.0)
     );
-    assert_eq!(k.dashes, vec![5.0, 10.0, 15.0, 5.0, 10.0, 15.0]);
+    assert_eq!(*k.dashes, [5.0, 10.0, 15.0, 5.0, 10.0, 15.0]);
     assert_eq!(k.dash_offset, 2.0);
     let dashes = |v: &str| {
         let s = one(&format!(
             r#"<path d="M0 0 L 10 0" stroke="red" fill="none" stroke-dasharray="{v}"/>"#
         ));
         match s.style {
-            Style::Stroke(k) => k.dashes,
+            Style::Stroke(k) => k.dashes.to_vec(),
             _ => panic!(),
         }
     };

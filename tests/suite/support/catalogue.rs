@@ -705,7 +705,7 @@ fn stroke_style(width: f64, join: LineJoin, limit: f64) -> Style {
         cap: LineCap::Butt,
         join,
         miter_limit: limit,
-        dashes: Vec::new(),
+        dashes: Vec::new().into(),
         dash_offset: 0.0,
     })
 }

@@ -28,6 +28,7 @@ mod geometry;
 mod interop;
 mod scene;
 
+pub mod budget;
 pub mod edges;
 pub mod engine;
 #[doc(hidden)]
@@ -44,6 +45,7 @@ pub mod report;
 #[cfg(feature = "svg")]
 pub mod svg;
 
+pub use budget::{Budget, DEFAULT_MAX_MEMORY};
 pub use composite::{linear_to_srgb, srgb_to_linear, ColorSpace, Compositor, Image};
 pub use coverage::{Cell, Coverage, Span};
 pub use engine::{CoverageEngine, ExactEngine};

@@ -110,7 +110,7 @@ impl Renderer {
 ///
 /// ```
 /// let m: prefilter::Method = "supersample:8:gaussian".parse().unwrap();
-/// assert_eq!(m.filter().to_string(), "gaussian");
+/// assert_eq!(m.filter().to_string(), "gaussian0.5");
 /// assert!("supersample:0:box".parse::<prefilter::Method>().is_err());
 /// ```
 #[derive(Clone)]

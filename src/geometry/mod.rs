@@ -10,6 +10,7 @@ mod segment;
 mod stroke;
 mod style;
 
+pub use dash::visible_length;
 pub use flatten::{flatten, DEFAULT_TOLERANCE};
 pub use path::{Path, PathEl};
 pub use primitive::{circle_of, rect_of, Primitive, PrimitiveKind};

@@ -2,6 +2,8 @@
 //!
 //! These describe geometry, not colour: they decide which points a draw item covers.
 
+use std::sync::Arc;
+
 /// Which points a closed path encloses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum FillRule {
@@ -26,31 +28,43 @@ impl FillRule {
 /// How stroke ends are drawn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LineCap {
+    /// The stroke ends at the end point.
     #[default]
     Butt,
+    /// A half disc of the pen's width beyond the end point.
     Round,
+    /// A half square of the pen's width beyond the end point.
     Square,
 }
 
 /// How stroke corners are drawn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LineJoin {
+    /// The outer sides extended to meet (up to the miter limit).
     #[default]
     Miter,
+    /// A disc of the pen's width at the corner.
     Round,
+    /// The outer corners joined by a straight line.
     Bevel,
 }
 
 /// A stroke, in the user units of the item it belongs to.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StrokeStyle {
+    /// The pen's width.
     pub width: f64,
+    /// How open ends are drawn.
     pub cap: LineCap,
+    /// How corners are drawn.
     pub join: LineJoin,
     /// Ratio of miter length to stroke width above which a miter join becomes a bevel.
     pub miter_limit: f64,
-    /// Dash lengths (on, off, on, …); empty for a solid stroke.
-    pub dashes: Vec<f64>,
+    /// Dash lengths (on, off, on, …); empty for a solid stroke. Shared, not copied, between
+    /// the items that use one pattern (an SVG group's `stroke-dasharray` is inherited by
+    /// every stroke inside it).
+    pub dashes: Arc<[f64]>,
+    /// How far into the dash pattern the stroke starts.
     pub dash_offset: f64,
 }
 
@@ -61,7 +75,7 @@ impl Default for StrokeStyle {
             cap: LineCap::Butt,
             join: LineJoin::Miter,
             miter_limit: 4.0,
-            dashes: Vec::new(),
+            dashes: Arc::new([]),
             dash_offset: 0.0,
         }
     }
@@ -70,7 +84,9 @@ impl Default for StrokeStyle {
 /// Whether an item fills its path or strokes it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Style {
+    /// Fill the path under a fill rule.
     Fill(FillRule),
+    /// Stroke the path with a pen.
     Stroke(StrokeStyle),
 }
 

@@ -13,6 +13,7 @@ use item::{Bands, Prepared};
 
 mod display_list;
 mod item;
+pub(crate) use display_list::canvas_in_user_space;
 pub use display_list::{device_outline, display_list, outline, Command, Outline};
 
 /// The largest canvas accepted, in pixels (8192 × 8192). Checked before anything is

@@ -23,8 +23,11 @@ pub enum ColorSpace {
 /// A rendered image: premultiplied RGBA in sRGB encoding, unquantised, row-major.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
+    /// `width × height` pixels, row-major.
     pub data: Vec<[f32; 4]>,
 }
 

@@ -7,7 +7,9 @@
 /// A pixel with partial coverage.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cell {
+    /// Column.
     pub x: u32,
+    /// Row.
     pub y: u32,
     /// Filtered coverage in [0, 1].
     pub value: f32,
@@ -16,9 +18,13 @@ pub struct Cell {
 /// A run of pixels `x0..x1` in row `y` with one coverage value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Span {
+    /// First column.
     pub x0: u32,
+    /// One past the last column.
     pub x1: u32,
+    /// Row.
     pub y: u32,
+    /// Filtered coverage in [0, 1] of every pixel of the run.
     pub value: f32,
 }
 
@@ -26,7 +32,9 @@ pub struct Span {
 /// pixels in neither have coverage 0.
 #[derive(Clone, Debug, Default)]
 pub struct Coverage {
+    /// Partial pixels.
     pub cells: Vec<Cell>,
+    /// Runs of one value.
     pub spans: Vec<Span>,
 }
 

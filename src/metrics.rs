@@ -26,10 +26,15 @@ use crate::composite::{srgb_to_linear, Image};
 /// The error of a render against the truth (see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Errors {
+    /// Largest absolute difference of any channel.
     pub max_abs: f64,
+    /// Mean absolute difference over edge pixels (partial in the truth).
     pub mean_abs_edge: f64,
+    /// Root mean square difference over all pixels.
     pub rms: f64,
+    /// Peak signal-to-noise ratio in dB (peak 1).
     pub psnr: f64,
+    /// Relative difference of the total coverage (energy).
     pub rel_area: f64,
 }
 

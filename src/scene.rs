@@ -10,14 +10,20 @@ use glam::DAffine2;
 /// A colour with straight (not premultiplied) alpha; components in [0, 1], sRGB-encoded.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Color {
+    /// Red.
     pub r: f32,
+    /// Green.
     pub g: f32,
+    /// Blue.
     pub b: f32,
+    /// Alpha (opacity).
     pub a: f32,
 }
 
 impl Color {
+    /// Opaque black.
     pub const BLACK: Color = Color::rgba(0.0, 0.0, 0.0, 1.0);
+    /// Opaque white.
     pub const WHITE: Color = Color::rgba(1.0, 1.0, 1.0, 1.0);
 
     /// A colour from components in [0, 1].
@@ -44,6 +50,8 @@ impl Color {
 /// closed form for a kind (the cone filter for lines and circles) use it; all others use the
 /// path.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[allow(missing_docs)] // Variants and fields are the SVG elements and attributes of their names.
+#[non_exhaustive]
 pub enum ElementKind {
     #[default]
     Path,
@@ -79,12 +87,16 @@ pub enum ElementKind {
 /// One draw item: a path filled or stroked with a solid colour.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shape {
+    /// The geometry, in user space.
     pub path: Path,
     /// User space to the scene's canvas space (the SVG's own pixels).
     pub transform: DAffine2,
+    /// Filled or stroked.
     pub style: Style,
     /// Paint colour, with fill- or stroke-opacity folded into its alpha.
     pub color: Color,
+    /// The element it came from (provenance only: the pipeline recognises primitives from
+    /// the geometry, see [`crate::Primitive`]).
     pub kind: ElementKind,
 }
 
@@ -112,7 +124,9 @@ impl Shape {
 /// A node of the scene tree.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Node {
+    /// A draw item.
     Shape(Shape),
+    /// A group of nodes.
     Group(Group),
 }
 
@@ -120,7 +134,9 @@ pub enum Node {
 /// their own, which is then drawn with that opacity (SVG group opacity).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Group {
+    /// Group opacity in [0, 1].
     pub opacity: f32,
+    /// The nodes, in paint order.
     pub children: Vec<Node>,
 }
 
@@ -140,6 +156,7 @@ pub struct Scene {
     pub width: f64,
     /// Canvas height in scene pixels.
     pub height: f64,
+    /// The top-level group.
     pub root: Group,
 }
 

@@ -23,19 +23,31 @@ use glam::{DAffine2, DVec2};
 #[non_exhaustive]
 pub enum Primitive {
     /// The filled rectangle `[min.x, max.x] × [min.y, max.y]` (`min < max`), any fill rule.
-    Rect { min: DVec2, max: DVec2 },
+    Rect {
+        /// Top-left corner.
+        min: DVec2,
+        /// Bottom-right corner.
+        max: DVec2,
+    },
     /// The points whose distance from `center` lies in `[inner, outer]`: a disc when
     /// `inner` is 0, a ring otherwise.
     Circle {
+        /// Centre.
         center: DVec2,
+        /// Inner radius (0 for a disc).
         inner: f64,
+        /// Outer radius.
         outer: f64,
     },
     /// The segment `p0 → p1` stroked with a pen `width` px wide and `cap` at both ends.
     Line {
+        /// Start.
         p0: DVec2,
+        /// End.
         p1: DVec2,
+        /// Pen width in pixels.
         width: f64,
+        /// End caps.
         cap: LineCap,
     },
 }
@@ -44,8 +56,11 @@ pub enum Primitive {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum PrimitiveKind {
+    /// [`Primitive::Rect`].
     Rect,
+    /// [`Primitive::Circle`].
     Circle,
+    /// [`Primitive::Line`].
     Line,
 }
 

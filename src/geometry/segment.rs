@@ -30,7 +30,9 @@ pub fn y_at(p0: DVec2, p1: DVec2, x: f64) -> f64 {
 /// a segment going down (`p1.y > p0.y`) adds +1 to the winding of points to its right.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Line {
+    /// Start.
     pub p0: DVec2,
+    /// End.
     pub p1: DVec2,
 }
 

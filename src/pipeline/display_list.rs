@@ -18,7 +18,9 @@ pub enum Command<'a> {
     PopLayer(f32),
     /// Draw an item with `transform` from its user space to device pixels.
     Draw {
+        /// The item.
         shape: &'a Shape,
+        /// Its user space to device pixels.
         transform: DAffine2,
     },
 }

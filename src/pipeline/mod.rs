@@ -32,6 +32,7 @@ pub struct RenderOptions {
     pub zoom: Option<f64>,
     /// Flattening tolerance in device pixels.
     pub tolerance: f64,
+    /// Where blending happens.
     pub color_space: ColorSpace,
 }
 

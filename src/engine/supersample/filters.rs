@@ -44,7 +44,10 @@ pub enum Filter {
     /// Radial cone, radius 1 px: `3/(π r²)(1 − ρ/r)`.
     Cone,
     /// Separable Gaussian with standard deviation `sigma` px, truncated at 4σ.
-    Gaussian { sigma: f64 },
+    Gaussian {
+        /// Standard deviation in pixels.
+        sigma: f64,
+    },
     /// Separable Mitchell–Netravali cubic, B = C = ⅓, radius 2 px.
     Mitchell,
     /// Separable Lanczos windowed sinc, a = 2.

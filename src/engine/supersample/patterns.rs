@@ -39,6 +39,8 @@ const QUANTUM: f64 = 1.0 / (1u64 << 24) as f64;
 
 /// A sample pattern (see the module documentation for the definitions).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[allow(missing_docs)] // Each is defined, with its name on the command line, in the module docs.
+#[non_exhaustive]
 pub enum Pattern {
     #[default]
     Stratified,

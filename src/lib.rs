@@ -14,6 +14,7 @@ pub mod error;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod geometry;
+pub mod input;
 pub mod metrics;
 pub mod output;
 pub mod pixmap;

@@ -69,21 +69,18 @@ pub fn parse(text: &str) -> Result<Document> {
     read_root(reader, root)
 }
 
-/// Read a file: [`Error::Io`] (with the path) if unreadable; [`Error::Svg`] if empty, not
-/// UTF-8 (binary), or not SVG.
+/// Read a file: [`Error::Io`] (with the path) if unreadable, not a regular file or over
+/// [`crate::input::DEFAULT_MAX_INPUT`]; [`Error::Svg`] if empty, not UTF-8 (binary), or not SVG.
 pub fn load(path: &std::path::Path) -> Result<Document> {
     parse(&read_text(path)?)
 }
 
 /// The text of an SVG file, with the checks of [`load`] before parsing: [`Error::Io`] (with
-/// the path) if unreadable, [`Error::Svg`] if empty or not UTF-8 (a binary file).
+/// the path) if unreadable, not a regular file (a directory, device, FIFO or socket) or
+/// larger than [`crate::input::DEFAULT_MAX_INPUT`]; [`Error::Svg`] if empty or not UTF-8 (a
+/// binary file). [`crate::input::read_svg_text`] takes another cap.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Error::Io(format!("cannot read {}: {e}", path.display())))?;
-    if bytes.is_empty() {
-        return Err(Error::Svg("empty file".into()));
-    }
-    String::from_utf8(bytes).map_err(|_| Error::Svg("not UTF-8 text (binary file?)".into()))
+    crate::input::read_svg_text(path, crate::input::DEFAULT_MAX_INPUT)
 }
 
 /// Children drawn with a group opacity. One shape alone takes the opacity into its alpha and

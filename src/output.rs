@@ -1,13 +1,19 @@
 //! Output stage: PNG (8- or 16-bit, straight alpha as PNG requires) and `.npy` float32
 //! `(height, width, 4)` premultiplied RGBA, unquantised.
 //!
-//! Files are written to a temporary name beside the target and renamed into place, so an
-//! error never leaves a partial output file behind.
+//! Files are written through a [`PendingOutput`]: a temporary file with a random name,
+//! created exclusively (`O_EXCL`, so a symlink planted under that name is never followed) in
+//! the target's folder, written, synced and renamed over the target. An error, or SIGINT or
+//! SIGTERM in the command line, removes the temporary and leaves an existing target as it was.
+//! A process killed outright (SIGKILL, a crash of the machine) cannot clean up: its temporary
+//! stays, named `.NAME.prefilter-XXXXXX.tmp` beside the target, and can be deleted.
 
 use crate::composite::Image;
+use crate::input::InputFile;
 use crate::{Error, Result};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
 /// The output format, from the file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,19 +129,171 @@ pub fn write(image: &Image, path: &Path, png16: bool) -> Result<()> {
 
 /// Write `bytes` to a temporary file beside `path`, then rename it into place.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e: std::io::Error| Error::Io(format!("{}: {e}", path.display()));
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::Io(format!("{}: not a file name", path.display())))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes).and_then(|_| f.sync_all()))
-        .and_then(|_| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    PendingOutput::create(path)?.commit(bytes)
+}
+
+/// [`Error::Io`] if `output` is the same file as `input` (the same canonical path, or on Unix
+/// the same device and inode: a hard link or a symlink to it), before any work is done.
+pub fn refuse_input_as_output(input: &InputFile, output: &Path) -> Result<()> {
+    if input.is_same_file(output) {
+        return Err(Error::Io(format!(
+            "{}: the output is the input file {}; refusing to overwrite it",
+            output.display(),
+            input.path().display()
+        )));
     }
-    result.map_err(io)
+    Ok(())
+}
+
+/// The temporaries of this process that are not yet renamed into place, for
+/// [`abandon_pending_outputs`].
+struct Pending {
+    paths: Vec<PathBuf>,
+    /// Set by [`abandon_pending_outputs`]: no temporary is created or renamed after it.
+    abandoned: bool,
+}
+
+static PENDING: Mutex<Pending> = Mutex::new(Pending {
+    paths: Vec::new(),
+    abandoned: false,
+});
+
+fn pending() -> MutexGuard<'static, Pending> {
+    // The list stays valid even if a thread panicked while holding it.
+    PENDING.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Remove every temporary a [`PendingOutput`] of this process still holds, and make every
+/// later [`PendingOutput::create`] and [`PendingOutput::commit`] fail: for a signal handler
+/// (on an ordinary thread, not in signal context) that is about to end the process. A target
+/// is either left as it was or already completely replaced, never partly written.
+pub fn abandon_pending_outputs() {
+    let mut list = pending();
+    list.abandoned = true;
+    for path in list.paths.drain(..) {
+        let _ = std::fs::remove_file(path);
+    }
+}
+
+fn abandoned(target: &Path) -> Error {
+    Error::Io(format!("{}: interrupted, not written", target.display()))
+}
+
+/// An output file on its way: a temporary beside the target, renamed over it by
+/// [`commit`](Self::commit). Dropped without a commit, it removes the temporary.
+///
+/// Creating it before the work that produces the bytes checks early that the target's folder
+/// is writable.
+#[derive(Debug)]
+pub struct PendingOutput {
+    target: PathBuf,
+    temp: Option<tempfile::NamedTempFile>,
+}
+
+impl PendingOutput {
+    /// Create the temporary for `target`: `.NAME.prefilter-XXXXXX.tmp` in its folder, with a
+    /// random part, created exclusively (never through an existing file or symlink).
+    /// Errors: `target` is a directory, or its folder is not writable.
+    pub fn create(target: &Path) -> Result<PendingOutput> {
+        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", target.display()));
+        let name = target
+            .file_name()
+            .ok_or_else(|| Error::Io(format!("{}: not a file name", target.display())))?;
+        if std::fs::metadata(target).is_ok_and(|m| m.is_dir()) {
+            return Err(Error::Io(format!("{}: is a directory", target.display())));
+        }
+        let folder = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        // A recognisable name (the target's, cut short so the whole stays within NAME_MAX),
+        // and a random part so that no name can be planted in advance.
+        let mut short: String = name.to_string_lossy().chars().take(64).collect();
+        short.insert(0, '.');
+        short.push_str(".prefilter-");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&short).suffix(".tmp").rand_bytes(8);
+        // The final file gets the permissions a plain `File::create` gives (0666 less the
+        // umask), not tempfile's private 0600.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let mut list = pending();
+        if list.abandoned {
+            return Err(abandoned(target));
+        }
+        let temp = builder.tempfile_in(folder).map_err(io)?;
+        list.paths.push(temp.path().to_path_buf());
+        Ok(PendingOutput {
+            target: target.to_path_buf(),
+            temp: Some(temp),
+        })
+    }
+
+    /// The target it will replace.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Write `bytes`, sync them to disk and rename the temporary over the target.
+    pub fn commit(mut self, bytes: &[u8]) -> Result<()> {
+        let target = self.target.clone();
+        let io = |e: std::io::Error| Error::Io(format!("{}: {e}", target.display()));
+        let mut temp = self
+            .temp
+            .take()
+            .expect("a pending output holds its temporary");
+        let written = temp
+            .as_file_mut()
+            .write_all(bytes)
+            .and_then(|_| temp.as_file().sync_all());
+        // From here on the list is held, so that an interruption either finds the temporary
+        // still registered (and removes it) or finds the target complete.
+        let mut list = pending();
+        let temp_path = temp.path().to_path_buf();
+        list.paths.retain(|p| *p != temp_path);
+        if let Err(e) = written {
+            drop(temp);
+            return Err(io(e));
+        }
+        if list.abandoned {
+            drop(temp);
+            return Err(abandoned(&target));
+        }
+        temp.persist(&target).map_err(|e| io(e.error))?;
+        drop(list);
+        sync_folder(&target);
+        Ok(())
+    }
+}
+
+impl Drop for PendingOutput {
+    fn drop(&mut self) {
+        if let Some(temp) = self.temp.take() {
+            // Removed while the list is held, so that an interruption cannot end the process
+            // between taking it off the list and removing it.
+            let mut list = pending();
+            list.paths.retain(|p| p != temp.path());
+            drop(temp);
+        }
+    }
+}
+
+/// Make a rename durable: sync the folder that holds `target` (Unix; elsewhere nothing).
+fn sync_folder(target: &Path) {
+    #[cfg(unix)]
+    {
+        let folder = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        // Best effort: the file itself is complete and in place either way.
+        if let Ok(dir) = std::fs::File::open(folder) {
+            let _ = dir.sync_all();
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = target;
 }

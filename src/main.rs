@@ -2,17 +2,24 @@
 //!
 //! ```text
 //! prefilter render INPUT.svg -o OUTPUT.png|OUTPUT.npy [--method METHOD] [--width W] [--zoom Z]
-//!                  [--linear] [--tolerance PX] [--png16]
-//! prefilter report [INPUT...] [--methods LIST] [--runs N] [--width W] -o DIR
+//!                  [--linear] [--tolerance PX] [--png16] [--max-input BYTES]
+//! prefilter report [INPUT...] [--methods LIST] [--runs N] [--width W] [--max-input BYTES] -o DIR
 //! ```
-//! Exit status: 0 on success, 1 with one `error: …` line for bad input, 2 for usage errors.
+//! Exit status: 0 on success, 1 with one `error: …` line for bad input (or SIGINT/SIGTERM,
+//! after removing the unfinished output), 2 for usage errors.
 
 use clap::{Parser, Subcommand};
 use prefilter::composite::ColorSpace;
 use prefilter::geometry::DEFAULT_TOLERANCE;
+use prefilter::input::{parse_byte_size, InputFile};
+use prefilter::output::{Format, PendingOutput};
 use prefilter::{Method, RenderOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// `--max-input`'s default, as `--help` shows it (`prefilter::input::DEFAULT_MAX_INPUT`).
+const DEFAULT_MAX_INPUT: &str = "256MiB";
 
 #[derive(Parser)]
 #[command(
@@ -28,13 +35,18 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render an SVG file to PNG or .npy (float32 premultiplied RGBA, height × width × 4).
+    ///
+    /// The output is written to a temporary `.NAME.prefilter-XXXXXX.tmp` beside it and
+    /// renamed into place: on an error, SIGINT or SIGTERM no output is left and an existing
+    /// file keeps its contents (a process killed with SIGKILL leaves its temporary behind).
     Render {
-        /// The SVG file to read.
+        /// The SVG file to read (a regular file; directories, devices, FIFOs and sockets are
+        /// refused).
         input: PathBuf,
-        /// Output file: .png or .npy.
+        /// Output file: .png or .npy (never the input file itself).
         #[arg(short, long)]
         output: PathBuf,
-        /// exact (default), point, tiny-skia or resvg.
+        /// exact (default), point, tiny-skia, resvg or supersample:N:FILTER[:PATTERN].
         #[arg(short, long, default_value = "exact")]
         method: String,
         /// Output width in pixels; the height follows the aspect ratio.
@@ -52,26 +64,77 @@ enum Command {
         /// Write 16-bit PNG instead of 8-bit.
         #[arg(long)]
         png16: bool,
+        /// Largest input file read, in bytes: 1000000, 1e6, 64KiB, 256MiB, 2GiB, 5MB.
+        #[arg(long, value_name = "BYTES", default_value = DEFAULT_MAX_INPUT, value_parser = parse_byte_size)]
+        max_input: u64,
     },
     /// Render every input with every method, time it, measure it against the ground truth
     /// and write DIR/report.csv, DIR/report.md and DIR/report.svg.
+    ///
+    /// An input that cannot be read or rendered becomes an error row (the `error` column)
+    /// and the others are measured; the report is written, then the run exits with status 1.
     Report {
         /// SVG files (default: svg-fixtures/*.svg).
         inputs: Vec<PathBuf>,
         /// Comma-separated methods.
         #[arg(long, default_value = prefilter::report::DEFAULT_METHODS)]
         methods: String,
-        /// Timed runs per render, after one warm-up; the median is reported.
-        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+        /// Timed runs per render (1 to 1000), after one warm-up; the median is reported.
+        #[arg(long, default_value_t = 5,
+              value_parser = clap::value_parser!(u32).range(1..=i64::from(prefilter::report::MAX_RUNS)))]
         runs: u32,
         /// Output width in pixels; the height follows the aspect ratio.
         #[arg(long)]
         width: Option<u32>,
+        /// Largest input file read, in bytes: 1000000, 1e6, 64KiB, 256MiB, 2GiB, 5MB.
+        #[arg(long, value_name = "BYTES", default_value = DEFAULT_MAX_INPUT, value_parser = parse_byte_size)]
+        max_input: u64,
         /// Output directory (created if missing).
         #[arg(short, long)]
         output: PathBuf,
     },
 }
+
+/// Set once the one `error:` line has been printed: a signal arriving while the main thread
+/// reports its own error must not add a second one.
+static ERROR_REPORTED: AtomicBool = AtomicBool::new(false);
+
+/// Print `error: MESSAGE` on one line, unless an error was already printed.
+fn report_error(message: &str) {
+    if !ERROR_REPORTED.swap(true, Ordering::SeqCst) {
+        eprintln!("error: {}", message.replace(['\n', '\r'], " "));
+    }
+}
+
+/// On SIGINT or SIGTERM: remove the unfinished outputs, print one error line, exit with 1.
+/// signal-hook runs this on a thread of its own (the signal handler itself only wakes it),
+/// so it may take locks and touch files, which a signal handler must not.
+#[cfg(unix)]
+fn remove_outputs_on_interrupt() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    // Without the handler the default action still ends the process: only the cleanup
+    // would be missing, so a failure to install it is not worth refusing to run.
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    let _ = std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                prefilter::output::abandon_pending_outputs();
+                let name = if signal == SIGINT {
+                    "SIGINT"
+                } else {
+                    "SIGTERM"
+                };
+                report_error(&format!("interrupted by {name}; unfinished output removed"));
+                std::process::exit(1);
+            }
+        });
+}
+
+#[cfg(not(unix))]
+fn remove_outputs_on_interrupt() {}
 
 fn main() -> ExitCode {
     // A bug must still end as one error line and exit status 1, never a backtrace dump. The
@@ -83,18 +146,19 @@ fn main() -> ExitCode {
         *PANIC.lock().unwrap_or_else(|e| e.into_inner()) = Some(message);
     }));
     let cli = Cli::parse();
+    remove_outputs_on_interrupt();
     match std::panic::catch_unwind(|| run(cli)) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
-            eprintln!("error: {e}");
+            report_error(&e.to_string());
             ExitCode::from(1)
         }
         Err(_) => {
             let message = PANIC.lock().unwrap_or_else(|e| e.into_inner()).take();
-            eprintln!(
-                "error: internal error (please report): {}",
+            report_error(&format!(
+                "internal error (please report): {}",
                 message.unwrap_or_default()
-            );
+            ));
             ExitCode::from(1)
         }
     }
@@ -111,10 +175,15 @@ fn run(cli: Cli) -> prefilter::Result<()> {
             linear,
             tolerance,
             png16,
+            max_input,
         } => {
             let method: Method = method.parse()?;
-            // Refuse a bad output name before doing any work.
-            prefilter::output::Format::from_path(&output, png16)?;
+            // Refuse a bad output before doing any work: a wrong extension, the input itself,
+            // an unwritable folder (the temporary is created now and renamed at the end).
+            let format = Format::from_path(&output, png16)?;
+            let input = InputFile::open(&input, max_input)?;
+            prefilter::output::refuse_input_as_output(&input, &output)?;
+            let pending = PendingOutput::create(&output)?;
             let options = RenderOptions {
                 width,
                 zoom,
@@ -125,7 +194,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                     ColorSpace::Srgb
                 },
             };
-            let text = prefilter::svg::read_text(&input)?;
+            let text = input.read_text()?;
             let doc = prefilter::svg::parse(&text)?;
             if !doc.unsupported.is_empty() {
                 eprintln!(
@@ -137,13 +206,14 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                 Method::Resvg => prefilter::reference::render_resvg(&text, &doc.scene, &options)?,
                 m => prefilter::render(&doc.scene, &m, &options)?,
             };
-            prefilter::output::write(&image, &output, png16)
+            pending.commit(&prefilter::output::encode(&image, format)?)
         }
         Command::Report {
             inputs,
             methods,
             runs,
             width,
+            max_input,
             output,
         } => {
             let config = prefilter::report::Config {
@@ -151,10 +221,31 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                 methods,
                 runs,
                 width,
+                max_input,
                 out_dir: output,
             };
-            prefilter::report::run(&config)?;
-            Ok(())
+            let rows = prefilter::report::run(&config)?;
+            match prefilter::report::failures(&rows, &config.out_dir) {
+                Some(summary) => Err(prefilter::Error::Io(summary)),
+                None => Ok(()),
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn help_states_the_library_default_input_limit() {
+        assert_eq!(
+            prefilter::input::parse_byte_size(super::DEFAULT_MAX_INPUT),
+            Ok(prefilter::input::DEFAULT_MAX_INPUT)
+        );
+    }
+
+    #[test]
+    fn command_line_is_consistent() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
     }
 }

@@ -12,6 +12,11 @@
 //! Other filters are measured against `supersample:128:FILTER` (or the largest N the engine
 //! accepts below it). The tolerance sweep measures `exact` at 1, 1/4, 1/16 and 1/256 px against
 //! `exact` at the default tolerance (1/1024 px).
+//!
+//! Inputs are read and measured one at a time, and each render is dropped as soon as it is
+//! measured: at most one input, its ground truth and one render are held at once. An input
+//! that cannot be read, parsed or rendered becomes an error row ([`Row::error`]) and the
+//! others go on; so does a method that fails on an input.
 
 mod plot;
 mod table;
@@ -21,12 +26,19 @@ use crate::geometry::DEFAULT_TOLERANCE;
 use crate::metrics::{compare_coverage, compare_linear};
 use crate::{ColorSpace, Error, Image, Method, RenderOptions, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 pub use table::Row;
 
 /// The methods reported when `--methods` is not given.
 pub const DEFAULT_METHODS: &str = "exact,supersample:16:box,point,tiny-skia";
+
+/// The most timed runs per render (`--runs`).
+pub const MAX_RUNS: u32 = 1000;
+
+/// The files a report writes into its folder.
+pub const FILES: [&str; 3] = ["report.csv", "report.md", "report.svg"];
 
 /// The ground truth the `exact` engine is checked against.
 pub const EXACT_CHECK: &str = "supersample:64:box";
@@ -45,9 +57,11 @@ pub struct Config {
     pub inputs: Vec<PathBuf>,
     /// Comma-separated method names.
     pub methods: String,
-    /// Timed runs per render (after one warm-up).
+    /// Timed runs per render (after one warm-up), 1 to [`MAX_RUNS`].
     pub runs: u32,
     pub width: Option<u32>,
+    /// The largest input file read, in bytes (see [`crate::input`]).
+    pub max_input: u64,
     pub out_dir: PathBuf,
 }
 
@@ -196,25 +210,36 @@ fn row(input: &Input, method: String, truth: &str, image: &Image, t: &Image, ms:
         median_ms: ms,
         coverage: compare_coverage(image, t),
         color: compare_linear(image, t),
+        error: None,
     }
 }
 
-/// Run the whole report and write its three files into `config.out_dir`.
+/// Run the whole report and write its three files into `config.out_dir`. Inputs or methods
+/// that fail become rows with an [`error`](Row::error) (see [`failures`]); the error
+/// returned is for what stops the whole report: a bad method list, an unwritable folder, an
+/// input that is one of the report's own files.
 pub fn run(config: &Config) -> Result<Vec<Row>> {
     let methods = parse_methods(&config.methods)?;
-    let runs = config.runs.max(1);
+    let runs = config.runs.clamp(1, MAX_RUNS);
     let options = RenderOptions {
         width: config.width,
         zoom: None,
         tolerance: DEFAULT_TOLERANCE,
         color_space: ColorSpace::Srgb,
     };
-    let inputs = read_inputs(&config.inputs)?;
-    for input in &inputs {
-        crate::render::canvas_size(&input.scene, &options)?;
+    let paths = input_paths(&config.inputs)?;
+    let dir = &config.out_dir;
+    for path in &paths {
+        for file in FILES {
+            if crate::input::same_file(path, &dir.join(file)) {
+                return Err(Error::Io(format!(
+                    "{}: the input is the report's own {file}; refusing to overwrite it",
+                    path.display()
+                )));
+            }
+        }
     }
-    std::fs::create_dir_all(&config.out_dir)
-        .map_err(|e| Error::Io(format!("{}: {e}", config.out_dir.display())))?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::Io(format!("{}: {e}", dir.display())))?;
 
     let mut filters: Vec<Filter> = Vec::new();
     for (_, m) in &methods {
@@ -227,71 +252,49 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
     let exact_listed = methods.iter().any(|(_, m)| *m == Method::Exact);
     let timed = methods.len() + SWEEP.len() + usize::from(!exact_listed);
     let per_input = timed as u64 * (runs as u64 + 1) + 1 + filters.len() as u64;
-    let bar = ProgressBar::new(per_input * inputs.len() as u64);
+    let bar = ProgressBar::new(per_input * paths.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} renders, {elapsed} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
 
+    let plan = Plan {
+        methods: &methods,
+        filters: &filters,
+        options: &options,
+        runs,
+        max_input: config.max_input,
+        bar: &bar,
+    };
     let mut rows = Vec::new();
-    for input in &inputs {
-        bar.set_message(input.stem.clone());
-        // The box ground truth: exact at the default tolerance, timed as a method.
-        let (exact, exact_ms) = render_timed(input, &Method::Exact, &options, runs, &bar)?;
-        let check: Method = EXACT_CHECK.parse()?;
-        let check_img = crate::render(&input.scene, &check, &options)?;
-        bar.inc(1);
-        let mut truths: Vec<(Filter, String, Image)> = Vec::new();
-        for &f in &filters {
-            let (name, m) = filter_truth(f)?;
-            let img = crate::render(&input.scene, &m, &options)?;
-            bar.inc(1);
-            truths.push((f, name, img));
+    for (i, path) in paths.iter().enumerate() {
+        let stem = path.file_stem().map_or_else(
+            || path.display().to_string(),
+            |s| s.to_string_lossy().into(),
+        );
+        bar.set_message(stem.clone());
+        // A bug met on one input is that input's error row, not the end of the report.
+        match std::panic::catch_unwind(AssertUnwindSafe(|| plan.measure(path, &stem))) {
+            Ok(input_rows) => rows.extend(input_rows),
+            Err(payload) => {
+                let message = payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_default();
+                rows.push(Row::failed(
+                    stem,
+                    "",
+                    format!("internal error (please report): {message}"),
+                ));
+            }
         }
-        for (name, method) in &methods {
-            let (image, ms) = if *method == Method::Exact {
-                (exact.clone(), exact_ms)
-            } else {
-                render_timed(input, method, &options, runs, &bar)?
-            };
-            let (truth_name, truth) = match non_box_filter(method) {
-                None => ("exact", &exact),
-                Some(f) => {
-                    let (_, n, img) = truths.iter().find(|t| t.0 == f).expect("truth rendered");
-                    (n.as_str(), img)
-                }
-            };
-            rows.push(row(input, name.clone(), truth_name, &image, truth, ms));
-        }
-        rows.push(row(
-            input,
-            format!("exact vs {EXACT_CHECK}"),
-            EXACT_CHECK,
-            &exact,
-            &check_img,
-            exact_ms,
-        ));
-        for (tol, label) in SWEEP {
-            let opts = RenderOptions {
-                tolerance: tol,
-                ..options.clone()
-            };
-            let (image, ms) = render_timed(input, &Method::Exact, &opts, runs, &bar)?;
-            rows.push(row(
-                input,
-                format!("exact@{label}"),
-                "exact@1/1024",
-                &image,
-                &exact,
-                ms,
-            ));
-        }
+        bar.set_position((i as u64 + 1) * per_input);
     }
     bar.finish_and_clear();
 
     let machine = Machine::detect();
     let names: Vec<&str> = methods.iter().map(|(n, _)| n.as_str()).collect();
-    let dir = &config.out_dir;
     let write = |file: &str, bytes: &[u8]| crate::output::write_atomically(&dir.join(file), bytes);
     write("report.csv", table::csv(&rows).as_bytes())?;
     let svg = plot::svg(&rows)?;
@@ -299,6 +302,124 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
     let md = table::markdown(&rows, &names, &machine, runs, &command_line(config));
     write("report.md", md.as_bytes())?;
     Ok(rows)
+}
+
+/// One line on the rows that failed, for the command line's exit status 1 (`None`: all
+/// were measured).
+pub fn failures(rows: &[Row], out_dir: &Path) -> Option<String> {
+    let failed: Vec<&Row> = rows.iter().filter(|r| r.error.is_some()).collect();
+    let first = failed.first()?;
+    let what = if first.method.is_empty() {
+        first.fixture.clone()
+    } else {
+        format!("{} / {}", first.fixture, first.method)
+    };
+    let others = match failed.len() {
+        1 => String::new(),
+        n => format!(" (and {} more)", n - 1),
+    };
+    Some(format!(
+        "{what}: {}{others}; the rest of the report is in {} (column `error`)",
+        first.error.as_deref().unwrap_or_default(),
+        out_dir.display()
+    ))
+}
+
+/// What every input is measured with.
+struct Plan<'a> {
+    methods: &'a [(String, Method)],
+    filters: &'a [Filter],
+    options: &'a RenderOptions,
+    runs: u32,
+    max_input: u64,
+    bar: &'a ProgressBar,
+}
+
+impl Plan<'_> {
+    /// The rows of one input: one per method, then the exact check and the sweep; or one
+    /// error row (method empty) when the input cannot be read or its ground truth rendered.
+    fn measure(&self, path: &Path, stem: &str) -> Vec<Row> {
+        let input = match read_input(path, stem, self.max_input, self.options) {
+            Ok(input) => input,
+            Err(e) => return vec![Row::failed(stem.into(), "", e.to_string())],
+        };
+        let options = self.options;
+        let timed = |method: &Method, options: &RenderOptions| {
+            render_timed(&input, method, options, self.runs, self.bar)
+        };
+        // The box ground truth: exact at the default tolerance, timed as a method.
+        let (exact, exact_ms) = match timed(&Method::Exact, options) {
+            Ok(v) => v,
+            Err(e) => {
+                let message = format!("the ground truth `exact` failed: {e}");
+                return vec![Row::failed(stem.into(), "", message)];
+            }
+        };
+        let failed = |method: &str, e: Error| Row::failed(stem.into(), method, e.to_string());
+        let mut method_rows: Vec<Option<Row>> = vec![None; self.methods.len()];
+
+        // Box methods against `exact`, each render dropped once measured.
+        for (slot, (name, method)) in method_rows.iter_mut().zip(self.methods) {
+            if non_box_filter(method).is_some() {
+                continue;
+            }
+            *slot = Some(if *method == Method::Exact {
+                row(&input, name.clone(), "exact", &exact, &exact, exact_ms)
+            } else {
+                match timed(method, options) {
+                    Ok((image, ms)) => row(&input, name.clone(), "exact", &image, &exact, ms),
+                    Err(e) => failed(name, e),
+                }
+            });
+        }
+        let check_name = format!("exact vs {EXACT_CHECK}");
+        let check = EXACT_CHECK
+            .parse::<Method>()
+            .and_then(|m| crate::render(&input.scene, &m, options));
+        self.bar.inc(1);
+        let check_row = match check {
+            Ok(image) => row(&input, check_name, EXACT_CHECK, &exact, &image, exact_ms),
+            Err(e) => failed(&check_name, e),
+        };
+        let mut sweep_rows = Vec::new();
+        for (tol, label) in SWEEP {
+            let opts = RenderOptions {
+                tolerance: tol,
+                ..options.clone()
+            };
+            let name = format!("exact@{label}");
+            sweep_rows.push(match timed(&Method::Exact, &opts) {
+                Ok((image, ms)) => row(&input, name, "exact@1/1024", &image, &exact, ms),
+                Err(e) => failed(&name, e),
+            });
+        }
+        drop(exact);
+
+        // Other filters: one ground truth at a time, and its methods against it.
+        for &filter in self.filters {
+            let truth = filter_truth(filter).and_then(|(truth_name, m)| {
+                let image = crate::render(&input.scene, &m, options)?;
+                Ok((truth_name, image))
+            });
+            self.bar.inc(1);
+            for (slot, (name, method)) in method_rows.iter_mut().zip(self.methods) {
+                if non_box_filter(method) != Some(filter) {
+                    continue;
+                }
+                *slot = Some(match &truth {
+                    Ok((truth_name, truth)) => match timed(method, options) {
+                        Ok((image, ms)) => row(&input, name.clone(), truth_name, &image, truth, ms),
+                        Err(e) => failed(name, e),
+                    },
+                    Err(e) => failed(name, Error::Method(format!("its ground truth failed: {e}"))),
+                });
+            }
+        }
+        let mut rows: Vec<Row> = method_rows.into_iter().flatten().collect();
+        rows.push(check_row);
+        rows.extend(sweep_rows);
+        rows
+    }
 }
 
 /// The command that regenerates this report.
@@ -319,46 +440,45 @@ fn command_line(config: &Config) -> String {
     s
 }
 
-/// Read and parse every input (the project's `svg-fixtures/*.svg` when none is given).
-fn read_inputs(paths: &[PathBuf]) -> Result<Vec<Input>> {
-    let mut paths = paths.to_vec();
-    if paths.is_empty() {
-        let dir = Path::new("svg-fixtures");
-        let entries = std::fs::read_dir(dir).map_err(|e| {
-            Error::Io(format!(
-                "no inputs given and {} is unreadable: {e}",
-                dir.display()
-            ))
-        })?;
-        paths = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "svg"))
-            .collect();
-        paths.sort();
+/// The inputs: as given, or the project's `svg-fixtures/*.svg` when none is given.
+fn input_paths(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
+    if !paths.is_empty() {
+        return Ok(paths.to_vec());
     }
-    let mut out = Vec::new();
-    for path in paths {
-        let text = crate::svg::read_text(&path)?;
-        let doc =
-            crate::svg::parse(&text).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
-        if !doc.unsupported.is_empty() {
-            eprintln!(
-                "warning: {}: not supported yet, skipped: {}",
-                path.display(),
-                doc.unsupported.join(", ")
-            );
-        }
-        let stem = path.file_stem().map_or_else(
-            || path.display().to_string(),
-            |s| s.to_string_lossy().into(),
+    let dir = Path::new("svg-fixtures");
+    let entries = std::fs::read_dir(dir).map_err(|e| {
+        Error::Io(format!(
+            "no inputs given and {} is unreadable: {e}",
+            dir.display()
+        ))
+    })?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "svg"))
+        .collect();
+    paths.sort();
+    Ok(paths)
+}
+
+/// Read and parse one input (at most `max_input` bytes) and check its canvas.
+fn read_input(path: &Path, stem: &str, max_input: u64, options: &RenderOptions) -> Result<Input> {
+    let text = crate::input::read_svg_text(path, max_input)?;
+    let doc =
+        crate::svg::parse(&text).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    if !doc.unsupported.is_empty() {
+        eprintln!(
+            "warning: {}: not supported yet, skipped: {}",
+            path.display(),
+            doc.unsupported.join(", ")
         );
-        out.push(Input {
-            stem,
-            text,
-            scene: doc.scene,
-        });
     }
-    Ok(out)
+    crate::render::canvas_size(&doc.scene, options)
+        .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    Ok(Input {
+        stem: stem.to_string(),
+        text,
+        scene: doc.scene,
+    })
 }
 
 #[cfg(test)]

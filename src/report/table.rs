@@ -21,11 +21,40 @@ pub struct Row {
     pub coverage: Errors,
     /// Metrics on premultiplied linear-light RGBA.
     pub color: Errors,
+    /// Why this input (method empty) or this method on it could not be measured; the other
+    /// fields are then empty (NaN, 0).
+    pub error: Option<String>,
 }
 
-/// The CSV header; the first seven columns are the contract of DESIGN.md 5.
+impl Row {
+    /// The row of a render that failed: the error text, no measurements.
+    pub fn failed(fixture: String, method: &str, error: String) -> Row {
+        let none = Errors {
+            max_abs: f64::NAN,
+            mean_abs_edge: f64::NAN,
+            rms: f64::NAN,
+            psnr: f64::NAN,
+            rel_area: f64::NAN,
+        };
+        Row {
+            fixture,
+            method: method.to_string(),
+            truth: String::new(),
+            width: 0,
+            height: 0,
+            median_ms: f64::NAN,
+            coverage: none,
+            color: none,
+            error: Some(error),
+        }
+    }
+}
+
+/// The CSV header; the first seven columns are the contract of DESIGN.md 5. `error` is empty
+/// for a measured row; a failed one has only `fixture`, `method` and `error`.
 pub const CSV_HEADER: &str = "fixture,method,median_ms,max_abs,mean_abs_edge,rms,rel_area_err,\
-psnr,width,height,truth,color_max_abs,color_mean_abs_edge,color_rms,color_psnr,color_rel_area_err";
+psnr,width,height,truth,color_max_abs,color_mean_abs_edge,color_rms,color_psnr,color_rel_area_err,\
+error";
 
 /// Quote a CSV field when it needs it.
 fn field(s: &str) -> String {
@@ -41,10 +70,21 @@ pub fn csv(rows: &[Row]) -> String {
     let mut s = String::from(CSV_HEADER);
     s.push('\n');
     for r in rows {
+        if let Some(e) = &r.error {
+            let empty = ",".repeat(14);
+            let _ = writeln!(
+                s,
+                "{},{}{empty},{}",
+                field(&r.fixture),
+                field(&r.method),
+                field(e)
+            );
+            continue;
+        }
         let (c, k) = (&r.coverage, &r.color);
         let _ = writeln!(
             s,
-            "{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{},{},",
             field(&r.fixture),
             field(&r.method),
             r.median_ms,
@@ -144,8 +184,16 @@ pub fn markdown(
     }
     s.push_str("\n![error against time](report.svg)\n");
     for fx in fixtures {
-        let rs: Vec<&Row> = rows.iter().filter(|r| r.fixture == fx).collect();
-        let (w, h) = rs.first().map_or((0, 0), |r| (r.width, r.height));
+        let (rs, failed): (Vec<&Row>, Vec<&Row>) = rows
+            .iter()
+            .filter(|r| r.fixture == fx)
+            .partition(|r| r.error.is_none());
+        if rs.is_empty() {
+            let _ = writeln!(s, "\n## {fx} (not measured)\n");
+            write_errors(&mut s, &failed);
+            continue;
+        }
+        let (w, h) = (rs[0].width, rs[0].height);
         let _ = writeln!(s, "\n## {fx} ({w} × {h} px)\n");
         let ts = rs
             .iter()
@@ -190,6 +238,22 @@ pub fn markdown(
                 sci(k.rms),
             );
         }
+        if !failed.is_empty() {
+            s.push('\n');
+            write_errors(&mut s, &failed);
+        }
     }
     s
+}
+
+/// The failed rows of one input as a list: `- method: error: text`.
+fn write_errors(s: &mut String, failed: &[&Row]) {
+    for r in failed {
+        let error = r.error.as_deref().unwrap_or_default();
+        if r.method.is_empty() {
+            let _ = writeln!(s, "- error: {error}");
+        } else {
+            let _ = writeln!(s, "- `{}`: error: {error}", r.method);
+        }
+    }
 }

@@ -10,6 +10,7 @@ mod compositing;
 mod determinism;
 mod exact_reference;
 mod fuzz_regressions;
+mod hostile_files;
 mod hostile_input;
 mod metrics;
 mod point_engine;

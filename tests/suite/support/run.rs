@@ -45,6 +45,20 @@ impl Run {
 
 /// Run the binary with `args` and extra environment `envs`, killing it after `timeout`.
 pub fn run(args: &[OsString], envs: &[(&str, &str)], timeout: Duration) -> Run {
+    spawn(args, envs).wait(timeout)
+}
+
+/// A run of the binary that has been started and not yet waited for (see [`spawn`]).
+pub struct Running {
+    child: std::process::Child,
+    stdout: std::thread::JoinHandle<String>,
+    stderr: std::thread::JoinHandle<String>,
+    start: Instant,
+}
+
+/// Start the binary with `args` and extra environment `envs`, under the address-space limit;
+/// [`Running::wait`] ends it.
+pub fn spawn(args: &[OsString], envs: &[(&str, &str)]) -> Running {
     let mut cmd = if cfg!(unix) {
         // `exec` keeps the process id, so killing the child kills the binary itself.
         let mut c = Command::new("sh");
@@ -80,36 +94,58 @@ pub fn run(args: &[OsString], envs: &[(&str, &str)], timeout: Duration) -> Run {
             String::from_utf8_lossy(&buf).into_owned()
         })
     };
-    let out = drain(
+    let stdout = drain(
         child
             .stdout
             .take()
             .map(|p| Box::new(p) as Box<dyn Read + Send>),
     );
-    let err = drain(
+    let stderr = drain(
         child
             .stderr
             .take()
             .map(|p| Box::new(p) as Box<dyn Read + Send>),
     );
-    let mut timed_out = false;
-    let status = loop {
-        if let Some(s) = child.try_wait().expect("wait for prefilter") {
-            break s;
+    Running {
+        child,
+        stdout,
+        stderr,
+        start,
+    }
+}
+
+impl Running {
+    /// The process id (the binary's own once the shell has exec'd it).
+    pub fn id(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// Whether it has ended (without reaping it).
+    pub fn has_ended(&mut self) -> bool {
+        self.child.try_wait().expect("wait for prefilter").is_some()
+    }
+
+    /// Wait for the end, killing the process after `timeout` from its start.
+    pub fn wait(mut self, timeout: Duration) -> Run {
+        let mut timed_out = false;
+        let status = loop {
+            if let Some(s) = self.child.try_wait().expect("wait for prefilter") {
+                break s;
+            }
+            if self.start.elapsed() > timeout {
+                timed_out = true;
+                let _ = self.child.kill();
+                break self.child.wait().expect("wait for killed prefilter");
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        Run {
+            status: status.code(),
+            stdout: self.stdout.join().unwrap_or_default(),
+            stderr: self.stderr.join().unwrap_or_default(),
+            timed_out,
+            elapsed: self.start.elapsed(),
         }
-        if start.elapsed() > timeout {
-            timed_out = true;
-            let _ = child.kill();
-            break child.wait().expect("wait for killed prefilter");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
-    Run {
-        status: status.code(),
-        stdout: out.join().unwrap_or_default(),
-        stderr: err.join().unwrap_or_default(),
-        timed_out,
-        elapsed: start.elapsed(),
     }
 }
 

@@ -36,7 +36,7 @@ struct Cli {
 enum Command {
     /// Render an SVG file to PNG or .npy (float32 premultiplied RGBA, height × width × 4).
     ///
-    /// The output is written to a temporary `.NAME.prefilter-XXXXXX.tmp` beside it and
+    /// The output is written to a temporary `.NAME.prefilter-XXXXXXXX.tmp` beside it and
     /// renamed into place: on an error, SIGINT or SIGTERM no output is left and an existing
     /// file keeps its contents (a process killed with SIGKILL leaves its temporary behind).
     Render {

@@ -6,7 +6,7 @@
 //! the target's folder, written, synced and renamed over the target. An error, or SIGINT or
 //! SIGTERM in the command line, removes the temporary and leaves an existing target as it was.
 //! A process killed outright (SIGKILL, a crash of the machine) cannot clean up: its temporary
-//! stays, named `.NAME.prefilter-XXXXXX.tmp` beside the target, and can be deleted.
+//! stays, named `.NAME.prefilter-XXXXXXXX.tmp` beside the target, and can be deleted.
 
 use crate::composite::Image;
 use crate::input::InputFile;
@@ -191,7 +191,7 @@ pub struct PendingOutput {
 }
 
 impl PendingOutput {
-    /// Create the temporary for `target`: `.NAME.prefilter-XXXXXX.tmp` in its folder, with a
+    /// Create the temporary for `target`: `.NAME.prefilter-XXXXXXXX.tmp` in its folder, with a
     /// random part, created exclusively (never through an existing file or symlink).
     /// Errors: `target` is a directory, or its folder is not writable.
     pub fn create(target: &Path) -> Result<PendingOutput> {

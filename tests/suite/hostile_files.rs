@@ -667,3 +667,22 @@ fn report_arguments_and_outputs_are_checked_first() {
     let e = assert_refused(&r, &out, &before, "input is report.csv");
     assert!(e.contains("the report's own report.csv"), "{e}");
 }
+
+/// SIGKILL cannot be handled: the temporary stays, under a name that says what it is.
+#[cfg(unix)]
+#[test]
+fn killed_render_leaves_a_recognisable_temporary() {
+    let d = dir("interrupt-SIGKILL");
+    std::fs::write(d.join("out.npy"), PRECIOUS).unwrap();
+    let r = interrupt_render(&d, libc::SIGKILL);
+    assert_eq!(r.status, None, "killed by the signal");
+    let left = run::temporaries(&d);
+    assert_eq!(left.len(), 1, "{left:?}");
+    let name = &left[0];
+    let random = name
+        .strip_prefix(".out.npy.prefilter-")
+        .and_then(|n| n.strip_suffix(".tmp"))
+        .unwrap_or_else(|| panic!("unrecognisable temporary {name}"));
+    assert_eq!(random.len(), 8, "{name}");
+    assert_eq!(std::fs::read(d.join("out.npy")).unwrap(), PRECIOUS);
+}

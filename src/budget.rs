@@ -168,39 +168,3 @@ pub fn format_bytes(bytes: u64) -> String {
     }
 }
 
-/// Parse a byte count as given to `--max-memory`: plain bytes (`1000000`), a number in
-/// exponent form (`1e9`), or a number with a unit — decimal `kB`, `MB`, `GB`, `TB` or binary
-/// `KiB`, `MiB`, `GiB`, `TiB` (case does not matter; `K`, `M`, `G`, `T` alone are binary;
-/// a trailing `B` alone means bytes). The result must be at least one byte.
-pub fn parse_bytes(text: &str) -> std::result::Result<u64, String> {
-    let t = text.trim();
-    let split = t
-        .find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
-        .unwrap_or(t.len());
-    let (number, unit) = (t[..split].trim(), t[split..].trim());
-    let value: f64 = number
-        .parse()
-        .map_err(|_| format!("`{text}` is not a byte count (e.g. 2GiB, 512MiB, 1e9)"))?;
-    let scale: f64 = match unit.to_ascii_lowercase().as_str() {
-        "" | "b" => 1.0,
-        "kb" => 1e3,
-        "mb" => 1e6,
-        "gb" => 1e9,
-        "tb" => 1e12,
-        "k" | "kib" => 1024.0,
-        "m" | "mib" => 1024.0 * 1024.0,
-        "g" | "gib" => 1024.0 * 1024.0 * 1024.0,
-        "t" | "tib" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
-        _ => {
-            return Err(format!(
-                "`{text}`: unknown unit `{unit}` (use B, kB, MB, GB, KiB, MiB, GiB, …)"
-            ))
-        }
-    };
-    let bytes = (value * scale).round();
-    if bytes.is_nan() || bytes < 1.0 {
-        return Err(format!("`{text}`: the budget must be at least one byte"));
-    }
-    // f64 → u64 saturates at u64::MAX, which is the unlimited budget.
-    Ok(bytes as u64)
-}

@@ -33,6 +33,7 @@ pub mod edges;
 pub mod engine;
 #[doc(hidden)]
 pub mod fuzzing;
+pub mod input;
 pub mod methods;
 pub mod metrics;
 pub mod output;

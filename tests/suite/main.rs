@@ -11,6 +11,7 @@ mod contract;
 mod determinism;
 mod exact_reference;
 mod fuzz_regressions;
+mod hostile_files;
 mod hostile_input;
 mod metrics;
 mod point_engine;

@@ -3,11 +3,9 @@
 //! outside the timed loop). The two times should agree within noise.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use glam::DAffine2;
 use prefilter::edges::Edges;
-use prefilter::engine::{Coverage, CoverageEngine, FillRegion};
-use prefilter::geometry::{flatten, DEFAULT_TOLERANCE};
-use prefilter::{ElementKind, ExactEngine, FillRule, Path};
+use prefilter::engine::{CoverageEngine, FillRegion};
+use prefilter::{flatten, Coverage, ExactEngine, FillRule, Path, DEFAULT_TOLERANCE};
 use std::hint::black_box;
 
 fn small_shape_on_canvases(c: &mut Criterion) {
@@ -21,12 +19,7 @@ fn small_shape_on_canvases(c: &mut Criterion) {
             b.iter(|| {
                 edges.reset(side, side);
                 flatten(black_box(&disc), DEFAULT_TOLERANCE, &mut edges);
-                let region = FillRegion {
-                    edges: &edges,
-                    rule: FillRule::NonZero,
-                    kind: ElementKind::Path,
-                    transform: DAffine2::IDENTITY,
-                };
+                let region = FillRegion::whole(&edges, FillRule::NonZero);
                 engine.fill(&region, &mut coverage);
                 black_box(coverage.cells.len())
             })

@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::DVec2;
 use prefilter::reference::render_tiny_skia;
-use prefilter::render::{canvas_size, device_outline, display_list, render_with_engine, Command};
+use prefilter::pipeline::{canvas_size, device_outline, display_list, render_with_engine, Command};
 use prefilter::{ExactEngine, FillRule, Method, PathEl, RenderOptions, Scene};
 use std::hint::black_box;
 use std::time::Duration;

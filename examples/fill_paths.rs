@@ -5,8 +5,8 @@
 
 use glam::{DAffine2, DVec2};
 use prefilter::pixmap::{PixmapMut, Rasterizer};
-use prefilter::{LineCap, LineJoin};
 use prefilter::{Color, FillRule, Path, StrokeStyle};
+use prefilter::{LineCap, LineJoin};
 
 fn main() {
     let out = std::env::args()

@@ -167,4 +167,3 @@ pub fn format_bytes(bytes: u64) -> String {
         v => format!("{v:.2} {}", UNITS[unit]),
     }
 }
-

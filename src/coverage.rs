@@ -72,7 +72,6 @@ impl Coverage {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,8 +10,8 @@
 //! Split points are computed from the segment's own end points (never by stepping), and a
 //! split on a boundary lands exactly on it, so the pieces of one segment join without gaps.
 
-pub use crate::geometry::{Line, LineSink};
 use crate::geometry::{x_at, y_at};
+pub use crate::geometry::{Line, LineSink};
 use glam::DVec2;
 
 /// Beyond this coordinate magnitude (px) a segment is halved before it is clipped: f64's step

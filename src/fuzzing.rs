@@ -5,8 +5,8 @@
 
 use crate::engine::ExactEngine;
 use crate::geometry::Path;
-use crate::pixmap::{Pixmap, Rasterizer};
 use crate::pipeline::{coverage_map, render_with_engine, RenderOptions};
+use crate::pixmap::{Pixmap, Rasterizer};
 use crate::scene::{Color, FillRule};
 use glam::{DAffine2, DVec2};
 

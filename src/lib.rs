@@ -52,8 +52,8 @@ pub use coverage::{Cell, Coverage, Span};
 pub use engine::{CoverageEngine, ExactEngine};
 pub use error::{Error, Result};
 pub use geometry::{
-    circle_of, flatten, rect_of, stroke_outline, ActiveSegments, FillRule, Line, LineCap,
-    LineJoin, LineSink, Path, PathEl, Primitive, PrimitiveKind, Segment, StrokeStyle, Style,
+    circle_of, flatten, rect_of, stroke_outline, ActiveSegments, FillRule, Line, LineCap, LineJoin,
+    LineSink, Path, PathEl, Primitive, PrimitiveKind, Segment, StrokeStyle, Style,
     DEFAULT_TOLERANCE,
 };
 pub use methods::{render, render_document, Method};

@@ -202,7 +202,11 @@ impl Method {
 
     /// The primitives its engine draws from closed forms.
     pub fn claims(&self) -> Vec<PrimitiveKind> {
-        let all = [PrimitiveKind::Rect, PrimitiveKind::Circle, PrimitiveKind::Line];
+        let all = [
+            PrimitiveKind::Rect,
+            PrimitiveKind::Circle,
+            PrimitiveKind::Line,
+        ];
         match &self.renderer {
             Renderer::Engine(e) => all.into_iter().filter(|k| e.claims(*k)).collect(),
             _ => Vec::new(),

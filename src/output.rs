@@ -18,8 +18,11 @@ use std::sync::{Mutex, MutexGuard};
 /// The output format, from the file extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// 8-bit RGBA PNG, straight alpha.
     Png8,
+    /// 16-bit RGBA PNG, straight alpha.
     Png16,
+    /// float32 `.npy`, premultiplied.
     Npy,
 }
 

@@ -215,7 +215,13 @@ impl Rasterizer {
         style: &StrokeStyle,
         transform: DAffine2,
     ) {
-        self.draw(target, path, &Style::Stroke(style.clone()), color, transform);
+        self.draw(
+            target,
+            path,
+            &Style::Stroke(style.clone()),
+            color,
+            transform,
+        );
     }
 
     /// The one route of both: the primitive when the engine claims it, else the outline.
@@ -231,8 +237,8 @@ impl Rasterizer {
         if !transform.is_finite() || transform.matrix2.determinant() == 0.0 {
             return;
         }
-        let claimed = Primitive::recognise(path, style, transform)
-            .filter(|p| self.engine.claims(p.kind()));
+        let claimed =
+            Primitive::recognise(path, style, transform).filter(|p| self.engine.claims(p.kind()));
         if let Some(primitive) = claimed {
             let region = PrimitiveRegion {
                 primitive,

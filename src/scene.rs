@@ -3,8 +3,8 @@
 //! A scene is what SVG input and API users build, before any rasterising. Geometry stays in
 //! f64 in user space; the render stage maps it to device pixels (see [`crate::geometry`]).
 
-pub use crate::geometry::{FillRule, LineCap, LineJoin, StrokeStyle, Style};
 use crate::geometry::Path;
+pub use crate::geometry::{FillRule, LineCap, LineJoin, StrokeStyle, Style};
 use glam::DAffine2;
 
 /// A colour with straight (not premultiplied) alpha; components in [0, 1], sRGB-encoded.

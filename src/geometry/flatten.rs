@@ -6,8 +6,8 @@
 //! length ℓ, so a pixel's coverage changes by about ⅔·d per pixel of arc inside it: ≈ 0.94·d
 //! where an arc crosses a pixel (ℓ ≤ √2), up to ≈ 2.1·d for a disc of radius ½ px whose whole
 //! perimeter (π px) lies in one pixel.
-use super::{Path, PathEl};
 use super::{Line, LineSink};
+use super::{Path, PathEl};
 use glam::DVec2;
 use lyon_geom::{point, CubicBezierSegment, LineSegment, QuadraticBezierSegment};
 

@@ -96,7 +96,10 @@ impl Primitive {
                 }
                 let half = 0.5 * stroke.width * scale;
                 if let [PathEl::MoveTo(a), PathEl::LineTo(b)] = path.elements() {
-                    let (p0, p1) = (transform.transform_point2(*a), transform.transform_point2(*b));
+                    let (p0, p1) = (
+                        transform.transform_point2(*a),
+                        transform.transform_point2(*b),
+                    );
                     return (p0.is_finite() && p1.is_finite()).then_some(Primitive::Line {
                         p0,
                         p1,
@@ -192,8 +195,7 @@ pub fn rect_of(path: &Path) -> Option<(DVec2, DVec2)> {
             _ => return None,
         }
     }
-    if matches!(els.last(), Some(PathEl::Close)) && els[..els.len() - 1].contains(&PathEl::Close)
-    {
+    if matches!(els.last(), Some(PathEl::Close)) && els[..els.len() - 1].contains(&PathEl::Close) {
         return None;
     }
     if corners.len() == 5 && corners[4] == start {
@@ -363,6 +365,9 @@ mod tests {
         diagonal.move_to(0.0, 0.0).line_to(9.0, 9.0);
         let line = Primitive::recognise(&diagonal, &stroke(2.0), DAffine2::IDENTITY);
         assert!(matches!(line, Some(Primitive::Line { width, .. }) if width == 2.0));
-        assert_eq!(Primitive::recognise(&diagonal, &fill, DAffine2::IDENTITY), None);
+        assert_eq!(
+            Primitive::recognise(&diagonal, &fill, DAffine2::IDENTITY),
+            None
+        );
     }
 }

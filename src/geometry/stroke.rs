@@ -5,8 +5,8 @@
 //! with cubics within the tolerance it is given; the caller passes the device tolerance
 //! divided by the transform's largest scale, so the error in device pixels stays within it.
 
-use super::{Path, PathEl};
 use super::{LineCap, LineJoin, StrokeStyle};
+use super::{Path, PathEl};
 use glam::DVec2;
 use kurbo::{BezPath, Cap, Join, ParamCurveArclen, PathEl as K, Point, Stroke, StrokeOpts};
 

@@ -89,4 +89,3 @@ pub enum Style {
     /// Stroke the path with a pen.
     Stroke(StrokeStyle),
 }
-

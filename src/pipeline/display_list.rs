@@ -97,8 +97,7 @@ pub fn outline(
             rule: *rule,
         },
         Style::Stroke(stroke) => {
-            let ring = Primitive::recognise(path, style, transform)
-                .and_then(|p| p.ring_outline());
+            let ring = Primitive::recognise(path, style, transform).and_then(|p| p.ring_outline());
             if let Some((path, rule)) = ring {
                 return Outline { path, rule };
             }

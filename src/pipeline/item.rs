@@ -136,9 +136,7 @@ fn primitive_y_range(p: &Primitive) -> (f64, f64) {
     match *p {
         Primitive::Rect { min, max } => (min.y, max.y),
         Primitive::Circle { center, outer, .. } => (center.y - outer, center.y + outer),
-        Primitive::Line {
-            p0, p1, width, ..
-        } => {
+        Primitive::Line { p0, p1, width, .. } => {
             // A square cap reaches √2·w/2 from an end point.
             let reach = width * std::f64::consts::FRAC_1_SQRT_2;
             (p0.y.min(p1.y) - reach, p0.y.max(p1.y) + reach)

@@ -62,11 +62,19 @@ pub fn canvas_size(scene: &Scene, options: &RenderOptions) -> Result<(u32, u32, 
     let (iw, ih) = (w.ceil() as f32, h.ceil() as f32);
     let (scale, dw, dh) = match (options.width, options.zoom) {
         (Some(0), _) => return Err(Error::Canvas("width must be at least 1".into())),
-        (Some(px), _) => (px as f64 / w, px as f64, (px as f32 * ih / iw).ceil() as f64),
+        (Some(px), _) => (
+            px as f64 / w,
+            px as f64,
+            (px as f32 * ih / iw).ceil() as f64,
+        ),
         (None, Some(z)) if !(z.is_finite() && z > 0.0) => {
             return Err(Error::InvalidNumber(format!("zoom {z}")))
         }
-        (None, Some(z)) => (z, (iw * z as f32).ceil() as f64, (ih * z as f32).ceil() as f64),
+        (None, Some(z)) => (
+            z,
+            (iw * z as f32).ceil() as f64,
+            (ih * z as f32).ceil() as f64,
+        ),
         (None, None) => (1.0, iw as f64, ih as f64),
     };
     let limit = format!(

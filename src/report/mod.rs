@@ -54,14 +54,17 @@ pub const SWEEP: [(f64, &str); 4] = [
 /// What to report on.
 #[derive(Clone, Debug)]
 pub struct Config {
+    /// The SVG files to render.
     pub inputs: Vec<PathBuf>,
     /// Comma-separated method names.
     pub methods: String,
     /// Timed runs per render (after one warm-up), 1 to [`MAX_RUNS`].
     pub runs: u32,
+    /// Output width in pixels (the height follows).
     pub width: Option<u32>,
     /// The largest input file read, in bytes (see [`crate::input`]).
     pub max_input: u64,
+    /// Where report.csv, report.md and report.svg go.
     pub out_dir: PathBuf,
 }
 
@@ -75,9 +78,13 @@ struct Input {
 /// The machine and the date, for the report's header.
 #[derive(Clone, Debug)]
 pub struct Machine {
+    /// Logical processors.
     pub nproc: usize,
+    /// Machine architecture (`uname -m`).
     pub arch: String,
+    /// Processor model, when known.
     pub cpu: Option<String>,
+    /// The day, UTC, as YYYY-MM-DD.
     pub date: String,
 }
 

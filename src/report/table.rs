@@ -13,7 +13,9 @@ pub struct Row {
     pub method: String,
     /// The ground truth it is measured against.
     pub truth: String,
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
     /// Median rasterise + composite time in milliseconds.
     pub median_ms: f64,

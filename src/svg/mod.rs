@@ -37,7 +37,9 @@ pub(crate) const MAX_USE_ELEMENTS: usize = 1_000_000;
 /// A parsed document: the scene, and the element/feature kinds that were skipped (each named once).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Document {
+    /// What to draw.
     pub scene: Scene,
+    /// Element and feature kinds that were skipped, each named once.
     pub unsupported: Vec<String>,
 }
 

@@ -2,8 +2,8 @@
 //! group layers, and the caller-buffer API against the scene renderer.
 
 use glam::DAffine2;
-use prefilter::{linear_to_srgb, ColorSpace};
 use prefilter::pixmap::{PixmapMut, Rasterizer};
+use prefilter::{linear_to_srgb, ColorSpace};
 use prefilter::{Color, FillRule, Group, Node, Path, RenderOptions, Scene, Shape};
 
 /// White at alpha ½ over opaque black, on a 4 × 4 canvas.

@@ -107,17 +107,28 @@ fn truth(filter: Filter) -> Box<dyn CoverageEngine> {
 fn check_structure(what: &str, cov: &Coverage, rows: std::ops::Range<u32>) {
     let mut seen = vec![false; (W * H) as usize];
     let mut mark = |x: u32, y: u32| {
-        assert!(x < W && rows.contains(&y), "{what}: pixel ({x}, {y}) outside");
+        assert!(
+            x < W && rows.contains(&y),
+            "{what}: pixel ({x}, {y}) outside"
+        );
         let i = (y * W + x) as usize;
         assert!(!seen[i], "{what}: pixel ({x}, {y}) twice");
         seen[i] = true;
     };
     for c in &cov.cells {
-        assert!((0.0..=1.0).contains(&c.value), "{what}: cell value {}", c.value);
+        assert!(
+            (0.0..=1.0).contains(&c.value),
+            "{what}: cell value {}",
+            c.value
+        );
         mark(c.x, c.y);
     }
     for s in &cov.spans {
-        assert!((0.0..=1.0).contains(&s.value), "{what}: span value {}", s.value);
+        assert!(
+            (0.0..=1.0).contains(&s.value),
+            "{what}: span value {}",
+            s.value
+        );
         assert!(s.x0 < s.x1, "{what}: empty span");
         for x in s.x0..s.x1 {
             mark(x, s.y);
@@ -137,9 +148,17 @@ fn values_structure_bands_and_determinism() {
             check_structure(&what, &whole, 0..H);
             let dense = whole.to_dense(W, H);
             // Determinism, and a fork computes the same.
-            assert_eq!(fill(&mut *engine, &edges, rule).to_dense(W, H), dense, "{what}");
+            assert_eq!(
+                fill(&mut *engine, &edges, rule).to_dense(W, H),
+                dense,
+                "{what}"
+            );
             let mut fork = engine.fork();
-            assert_eq!(fill(&mut *fork, &edges, rule).to_dense(W, H), dense, "{what} fork");
+            assert_eq!(
+                fill(&mut *fork, &edges, rule).to_dense(W, H),
+                dense,
+                "{what} fork"
+            );
             // Bands of 7 rows give the same pixels, bit for bit.
             let mut banded = vec![0.0; dense.len()];
             for y0 in (0..H).step_by(7) {
@@ -185,7 +204,10 @@ fn totals_and_pixels_within_bound_of_the_truth() {
                     .zip(&want)
                     .map(|(g, t)| (g - t).abs())
                     .fold(0.0, f64::max);
-                assert!(worst <= b, "{method} / {name}: pixel error {worst} over {b}");
+                assert!(
+                    worst <= b,
+                    "{method} / {name}: pixel error {worst} over {b}"
+                );
             }
         }
     }

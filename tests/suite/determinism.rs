@@ -92,7 +92,8 @@ fn assert_in_process_deterministic(name: &str, scene: &Scene) {
         }
     }
     let point_serial = render_with_engine(scene, &mut PointEngine::default(), &options).unwrap();
-    let point_parallel = prefilter::render(scene, &"point".parse::<Method>().unwrap(), &options).unwrap();
+    let point_parallel =
+        prefilter::render(scene, &"point".parse::<Method>().unwrap(), &options).unwrap();
     if let Some(d) = first_difference(&point_serial, &point_parallel) {
         panic!("{name}: point engine, parallel differs from serial at {d}");
     }

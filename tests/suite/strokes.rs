@@ -3,10 +3,10 @@
 
 use glam::DVec2;
 use prefilter::engine::ExactEngine;
-use prefilter::stroke_outline;
 use prefilter::pipeline::coverage_map;
-use prefilter::{LineCap, LineJoin};
+use prefilter::stroke_outline;
 use prefilter::{FillRule, Path, StrokeStyle};
+use prefilter::{LineCap, LineJoin};
 
 const W: u32 = 64;
 const H: u32 = 48;

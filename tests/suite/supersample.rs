@@ -745,7 +745,10 @@ fn halton_has_low_discrepancy() {
 fn method_strings_parse() {
     let m: Method = "supersample:16:gaussian0.35:halton".parse().unwrap();
     assert_eq!(m.filter(), Filter::Gaussian { sigma: 0.35 });
-    assert_eq!(m.engine().unwrap().name(), "supersample:16:gaussian0.35:halton");
+    assert_eq!(
+        m.engine().unwrap().name(),
+        "supersample:16:gaussian0.35:halton"
+    );
     let m: Method = "supersample:64:box".parse().unwrap();
     assert_eq!(m.engine().unwrap().name(), "supersample:64:box");
     for f in Filter::ALL {

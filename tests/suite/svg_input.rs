@@ -3,9 +3,9 @@
 #![cfg(feature = "svg")]
 
 use glam::{DAffine2, DVec2};
-use prefilter::{LineCap, LineJoin};
 use prefilter::svg::{load, parse, Document};
 use prefilter::{Color, ElementKind, Error, FillRule, Node, Path, PathEl, Scene, Shape, Style};
+use prefilter::{LineCap, LineJoin};
 use std::f64::consts::PI;
 
 // ---------------------------------------------------------------- helpers

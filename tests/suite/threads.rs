@@ -50,7 +50,10 @@ fn zig_zags_are_identical_for_1_to_16_threads() {
         let image: Image = pool(threads)
             .install(|| prefilter::render(&scene, &Method::exact(), &options))
             .unwrap();
-        assert!(image == serial, "{threads} threads differ from the serial render");
+        assert!(
+            image == serial,
+            "{threads} threads differ from the serial render"
+        );
     }
 }
 

@@ -80,7 +80,10 @@ mod tests {
         for (min, max) in cases {
             let total: f64 = dense(min, max, 4, 4).iter().sum();
             let clip = (max.min(DVec2::splat(4.0)) - min.max(DVec2::ZERO)).max(DVec2::ZERO);
-            assert!((total - clip.x * clip.y).abs() < 1e-6, "{min} {max}: {total}");
+            assert!(
+                (total - clip.x * clip.y).abs() < 1e-6,
+                "{min} {max}: {total}"
+            );
         }
     }
 

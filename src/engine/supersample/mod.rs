@@ -176,9 +176,9 @@ impl SupersampleEngine {
                 )))
             }
         };
-        let n: u32 = n
-            .parse()
-            .map_err(|_| Error::Method(format!("supersample: N must be a whole number, not `{n}`")))?;
+        let n: u32 = n.parse().map_err(|_| {
+            Error::Method(format!("supersample: N must be a whole number, not `{n}`"))
+        })?;
         let filter: Filter = filter.parse()?;
         let pattern: Pattern = pattern.map_or(Ok(Pattern::default()), str::parse)?;
         SupersampleEngine::new(n, filter, pattern)
@@ -250,8 +250,14 @@ impl CoverageEngine for SupersampleEngine {
             return;
         }
         let rows = region.rows.clone();
-        self.scratch
-            .fill(&kernel, region.lines, (w, h, rows), region.rule, self.clamp, out);
+        self.scratch.fill(
+            &kernel,
+            region.lines,
+            (w, h, rows),
+            region.rule,
+            self.clamp,
+            out,
+        );
     }
 }
 
@@ -525,12 +531,8 @@ impl Scratch {
             }
             // The row through the pixel centres, for the pixels no edge reaches.
             let cy = y as f64 + 0.5;
-            self.centre.spans_at(
-                cy,
-                rule,
-                &mut self.crossings,
-                &mut self.centre_spans,
-            );
+            self.centre
+                .spans_at(cy, rule, &mut self.crossings, &mut self.centre_spans);
             // The touched pixels of the row, and their weighted sums, sample row by sample
             // row: one pass over a row's spans serves all its pixels.
             self.xs.clear();

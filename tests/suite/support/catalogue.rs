@@ -26,8 +26,8 @@ use super::reference::{
 };
 use super::to_path;
 use glam::{DAffine2, DVec2};
-use prefilter::{LineCap, LineJoin};
 use prefilter::{Color, ElementKind, FillRule, Path, PathEl, RenderOptions, Scene, Shape};
+use prefilter::{LineCap, LineJoin};
 use prefilter::{StrokeStyle, Style};
 use std::collections::HashMap;
 use std::f64::consts::{PI, TAU};

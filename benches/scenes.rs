@@ -6,8 +6,8 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use glam::DVec2;
-use prefilter::reference::render_tiny_skia;
 use prefilter::pipeline::{canvas_size, device_outline, display_list, render_with_engine, Command};
+use prefilter::reference::render_tiny_skia;
 use prefilter::{ExactEngine, FillRule, Method, PathEl, RenderOptions, Scene};
 use std::hint::black_box;
 use std::time::Duration;

@@ -28,7 +28,9 @@
 //! does not reach are never visited.
 
 mod chains;
+mod order;
 mod resolve;
+mod sweep;
 
 use super::{Cell, Coverage, CoverageEngine, FillRegion, Span};
 use crate::edges::Line;

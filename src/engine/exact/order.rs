@@ -1,0 +1,253 @@
+//! The sweep's left-to-right order of active pieces: a doubly linked list of *slots* for
+//! O(1) neighbours, mirrored by a treap (Seidel & Aragon 1996) over the same slots for the
+//! O(log n) search of where a new piece goes.
+//!
+//! The list holds slot [`HEAD`] first, always: the pixel's left side, which is in the list
+//! but not in the tree. The tree's in-order sequence is the list after `HEAD`. What a slot
+//! holds (which piece) is the caller's business; two neighbours exchange places by swapping
+//! what they hold, which leaves this structure as it is.
+//!
+//! Expected cost (over the priorities, fixed pseudo-random numbers of the slot index, so runs
+//! are repeatable): O(log n) for [`OrderedList::locate`], O(1) rotations for
+//! [`OrderedList::insert_after`] and [`OrderedList::remove`], for any order of operations.
+
+/// No slot: past the right end of the list, or an empty link.
+pub(super) const NIL: u32 = u32::MAX;
+/// The first slot: the pixel's left side.
+pub(super) const HEAD: u32 = 0;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    prev: u32,
+    next: u32,
+    parent: u32,
+    left: u32,
+    right: u32,
+    priority: u32,
+}
+
+const FREE: Node = Node {
+    prev: NIL,
+    next: NIL,
+    parent: NIL,
+    left: NIL,
+    right: NIL,
+    priority: 0,
+};
+
+/// See the module documentation.
+#[derive(Debug, Default)]
+pub(super) struct OrderedList {
+    nodes: Vec<Node>,
+    root: u32,
+}
+
+impl OrderedList {
+    /// An empty list (only [`HEAD`]) with room for slots `1..slots`.
+    pub(super) fn reset(&mut self, slots: usize) {
+        self.nodes.clear();
+        self.nodes.resize(slots.max(1), FREE);
+        self.root = NIL;
+    }
+
+    #[inline]
+    pub(super) fn next(&self, s: u32) -> u32 {
+        self.nodes[s as usize].next
+    }
+
+    #[inline]
+    pub(super) fn prev(&self, s: u32) -> u32 {
+        self.nodes[s as usize].prev
+    }
+
+    /// The last slot `s` (in list order) with `is_left(s)`, or [`HEAD`] if there is none:
+    /// one descent of the tree, for an `is_left` that holds on a prefix of the list.
+    pub(super) fn locate(&self, mut is_left: impl FnMut(u32) -> bool) -> u32 {
+        let (mut n, mut found) = (self.root, HEAD);
+        while n != NIL {
+            let node = &self.nodes[n as usize];
+            if is_left(n) {
+                found = n;
+                n = node.right;
+            } else {
+                n = node.left;
+            }
+        }
+        found
+    }
+
+    /// Put the unused slot `s` right after `pred` (which may be [`HEAD`]).
+    pub(super) fn insert_after(&mut self, pred: u32, s: u32) {
+        let succ = self.next(pred);
+        self.nodes[s as usize] = Node {
+            prev: pred,
+            next: succ,
+            priority: priority(s),
+            ..FREE
+        };
+        self.nodes[pred as usize].next = s;
+        if succ != NIL {
+            self.nodes[succ as usize].prev = s;
+        }
+        // In the tree, `s` becomes a leaf right after `pred`: the right child of `pred`, or
+        // else the left child of `succ` (then the leftmost node of `pred`'s right subtree, or
+        // the leftmost node of all when `pred` is the head).
+        if succ == NIL && pred == HEAD {
+            self.root = s;
+            return;
+        }
+        if pred != HEAD && self.nodes[pred as usize].right == NIL {
+            self.nodes[pred as usize].right = s;
+            self.nodes[s as usize].parent = pred;
+        } else {
+            self.nodes[succ as usize].left = s;
+            self.nodes[s as usize].parent = succ;
+        }
+        // Restore the heap order of priorities.
+        loop {
+            let p = self.nodes[s as usize].parent;
+            if p == NIL || self.nodes[p as usize].priority >= self.nodes[s as usize].priority {
+                break;
+            }
+            self.rotate_up(s);
+        }
+    }
+
+    /// Take slot `s` out of the list and the tree.
+    pub(super) fn remove(&mut self, s: u32) {
+        let Node { prev, next, .. } = self.nodes[s as usize];
+        self.nodes[prev as usize].next = next;
+        if next != NIL {
+            self.nodes[next as usize].prev = prev;
+        }
+        // Rotate `s` down until it has at most one child, then splice it out.
+        loop {
+            let Node { left, right, .. } = self.nodes[s as usize];
+            if left == NIL || right == NIL {
+                let child = if left == NIL { right } else { left };
+                let parent = self.nodes[s as usize].parent;
+                if child != NIL {
+                    self.nodes[child as usize].parent = parent;
+                }
+                self.replace_child(parent, s, child);
+                break;
+            }
+            let up = if self.nodes[left as usize].priority > self.nodes[right as usize].priority {
+                left
+            } else {
+                right
+            };
+            self.rotate_up(up);
+        }
+        self.nodes[s as usize] = FREE;
+    }
+
+    /// Rotate `x` above its parent, keeping the in-order sequence.
+    fn rotate_up(&mut self, x: u32) {
+        let p = self.nodes[x as usize].parent;
+        let g = self.nodes[p as usize].parent;
+        if self.nodes[p as usize].left == x {
+            let b = self.nodes[x as usize].right;
+            self.nodes[p as usize].left = b;
+            if b != NIL {
+                self.nodes[b as usize].parent = p;
+            }
+            self.nodes[x as usize].right = p;
+        } else {
+            let b = self.nodes[x as usize].left;
+            self.nodes[p as usize].right = b;
+            if b != NIL {
+                self.nodes[b as usize].parent = p;
+            }
+            self.nodes[x as usize].left = p;
+        }
+        self.nodes[p as usize].parent = x;
+        self.nodes[x as usize].parent = g;
+        self.replace_child(g, p, x);
+    }
+
+    /// Make `new` the child of `parent` where `old` was (the root if `parent` is NIL).
+    fn replace_child(&mut self, parent: u32, old: u32, new: u32) {
+        if parent == NIL {
+            self.root = new;
+        } else if self.nodes[parent as usize].left == old {
+            self.nodes[parent as usize].left = new;
+        } else {
+            self.nodes[parent as usize].right = new;
+        }
+    }
+}
+
+/// A fixed pseudo-random priority for slot `s` (a 32-bit integer hash).
+fn priority(s: u32) -> u32 {
+    let mut h = s.wrapping_mul(0x9E37_79B9) ^ 0x85EB_CA6B;
+    h ^= h >> 16;
+    h = h.wrapping_mul(0x7FEB_352D);
+    h ^= h >> 15;
+    h = h.wrapping_mul(0x846C_A68B);
+    h ^ (h >> 16)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The list read through `next`, and the tree's in-order sequence, which must agree.
+    fn check(list: &OrderedList) -> Vec<u32> {
+        let mut seq = Vec::new();
+        let mut s = list.next(HEAD);
+        while s != NIL {
+            assert_eq!(list.next(list.prev(s)), s);
+            seq.push(s);
+            s = list.next(s);
+        }
+        let mut inorder = Vec::new();
+        let mut stack = Vec::new();
+        let mut n = list.root;
+        while n != NIL || !stack.is_empty() {
+            while n != NIL {
+                stack.push(n);
+                n = list.nodes[n as usize].left;
+            }
+            let top = stack.pop().unwrap();
+            let node = list.nodes[top as usize];
+            for c in [node.left, node.right] {
+                if c != NIL {
+                    assert_eq!(list.nodes[c as usize].parent, top);
+                    assert!(list.nodes[c as usize].priority <= node.priority);
+                }
+            }
+            inorder.push(top);
+            n = node.right;
+        }
+        assert_eq!(seq, inorder);
+        seq
+    }
+
+    #[test]
+    fn insert_locate_remove_against_a_vec() {
+        // Slots hold keys; the list is kept sorted by key, like the sweep's pieces by x.
+        let n = 2000u32;
+        let key = |s: u32| (s.wrapping_mul(7919) % 1009) as u64 * 4096 + s as u64;
+        let mut list = OrderedList::default();
+        list.reset(n as usize + 1);
+        let mut model: Vec<u32> = Vec::new();
+        for s in 1..=n {
+            let pred = list.locate(|q| key(q) < key(s));
+            let at = model.partition_point(|&q| key(q) < key(s));
+            assert_eq!(pred, if at == 0 { HEAD } else { model[at - 1] });
+            list.insert_after(pred, s);
+            model.insert(at, s);
+            if s % 3 == 0 {
+                let gone = model.remove((s as usize * 31) % model.len());
+                list.remove(gone);
+            }
+        }
+        assert_eq!(check(&list), model);
+        for gone in model.drain(..) {
+            list.remove(gone);
+        }
+        assert_eq!(check(&list), Vec::<u32>::new());
+        assert_eq!(list.next(HEAD), NIL);
+    }
+}

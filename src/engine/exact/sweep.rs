@@ -1,0 +1,422 @@
+//! The area where the fill rule holds inside one pixel, in one sweep down the pixel: Catmull's
+//! measure (1978) of what the fill rule keeps, with the crossings of the pieces found on the
+//! way as in Bentley & Ottmann (1979).
+//!
+//! # What is measured
+//!
+//! Pieces are segments in the pixel's local coordinates `[0, 1]²` (px), oriented top to bottom,
+//! each with the winding step `dir` of crossing it left to right (+1 for a piece going down).
+//! Horizontal pieces are left out: no horizontal line crosses them. At height `y` the winding
+//! at `x` is
+//!
+//! ```text
+//! w(x, y) = w_left(y) + Σ { dir(p) : piece p crosses height y left of x }
+//! ```
+//!
+//! with `w_left` the winding along the pixel's left side: `k` at the top, stepping at the given
+//! jumps. The result is the area (px²) of `{ (x, y) ∈ [0, 1]² : rule holds for w(x, y) }`.
+//!
+//! # The sweep
+//!
+//! A horizontal line moves down from `y = 0` to `y = 1`, holding the pieces it crosses in
+//! left-to-right order (the active list, [`super::order`]). Each slot of the list owns the
+//! *gap* to its right: the region between its piece (`x = 0` for the head slot) and the next
+//! piece (`x = 1` after the last). The order changes only at *events*: a piece starts or ends,
+//! two neighbours cross, the left side's winding jumps. Between events a gap is a trapezoid of
+//! constant winding whose width is linear in `y`, so its area from `since` down to `y` is, by
+//! the midpoint rule (exact for linear functions),
+//!
+//! ```text
+//! (y − since) · (x_next(m) − x_own(m)),   m = (since + y) / 2.
+//! ```
+//!
+//! A gap is *closed* (that area added if the rule holds for its winding) when an event touches
+//! it, and reopened from there. All events at one height are taken together; then windings
+//! are derived again left to right from each touched gap, by
+//!
+//! ```text
+//! w(gap of s) = w(gap left of s) + dir(piece of s),
+//! ```
+//!
+//! and the walk goes on past untouched gaps while it changes their winding (closing them):
+//! that is how a horizontal piece at that height, which changes the winding of the gaps it
+//! spans, is taken into account. So after every event height each gap's winding is `w` above
+//! for the gap's inside, whether or not the pieces balance, and never n passes over n slabs.
+//!
+//! Crossings (Bentley–Ottmann): two pieces that cross are neighbours in the list just above
+//! the crossing, so it is enough to test each new pair of neighbours. If the right one is
+//! left of the left one where the first of them ends, they cross at the zero of their x
+//! difference (linear in `y`); that height is queued, and when the sweep gets there the two
+//! swap places if they are still neighbours. A pair can swap only from the order it had when it
+//! was queued to the other, so it swaps at most once and the sweep ends.
+//!
+//! # Cost
+//!
+//! With n pieces and k crossings between them (horizontal pieces included): sorting the ends is
+//! O(n log n); each start is one tree descent, O(log n) expected (or O(1) when it lands next to
+//! the previous start); each end and each swap is O(1) in the list plus O(log n) in the queue;
+//! each event touches O(1) gaps besides the gaps a horizontal piece crosses (one per crossing).
+//! In all O((n + k) log n) time, O(n + k) memory (the queue holds one entry per new pair of
+//! neighbours at most).
+//!
+//! # Error
+//!
+//! Topology comes from comparisons of positions computed from the pieces' own end points (the
+//! same formula everywhere, exact at both ends, so pieces that meet at a vertex meet exactly),
+//! never from an accumulated position. A crossing height off by rounding leaves two pieces in
+//! the wrong order only while their x positions differ by rounding; a gap's area is off by a
+//! few ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
+
+use super::order::{OrderedList, HEAD, NIL};
+use crate::scene::FillRule;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A piece oriented top to bottom (`y0 < y1`), in local pixel coordinates, with the winding
+/// step `dir` of crossing it left to right (+1 for a piece going down, −1 going up).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Segment {
+    pub x0: f64,
+    pub y0: f64,
+    pub x1: f64,
+    pub y1: f64,
+    pub dir: i32,
+}
+
+impl Segment {
+    /// `x` at height `y` in `[y0, y1]`: `x0` and `x1` exactly at the ends.
+    #[inline]
+    pub(super) fn x_at(&self, y: f64) -> f64 {
+        if y >= self.y1 {
+            self.x1
+        } else {
+            self.x0 + (y - self.y0) / (self.y1 - self.y0) * (self.x1 - self.x0)
+        }
+    }
+}
+
+/// A queued crossing: pieces `a` (left) and `b` (right) swap at height `y`. The queue is a
+/// max-heap, so the order is reversed: lowest `y` first.
+#[derive(Clone, Copy, Debug)]
+struct Crossing {
+    y: f64,
+    a: u32,
+    b: u32,
+}
+
+impl Ord for Crossing {
+    fn cmp(&self, other: &Self) -> Ordering {
+        (other.y.total_cmp(&self.y))
+            .then(other.a.cmp(&self.a))
+            .then(other.b.cmp(&self.b))
+    }
+}
+
+impl PartialOrd for Crossing {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl PartialEq for Crossing {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+
+impl Eq for Crossing {}
+
+/// What a slot of the active list holds: its piece and the gap to its right.
+#[derive(Clone, Copy, Debug)]
+struct Gap {
+    /// The piece (index into the pieces), NIL for the head and for a slot that has left.
+    piece: u32,
+    /// Height where the gap was last opened.
+    since: f64,
+    /// Winding inside the gap.
+    winding: i32,
+    /// Event height (counter) at which the gap was last touched, and had its winding derived.
+    touched: u32,
+    derived: u32,
+}
+
+/// Scratch buffers for [`Sweep::area`].
+#[derive(Debug, Default)]
+pub(super) struct Sweep {
+    list: OrderedList,
+    /// Per slot. Piece `p` enters in slot `p + 1`; slot 0 is the pixel's left side.
+    gaps: Vec<Gap>,
+    /// Per piece: its slot while it is active, NIL before and after.
+    slot: Vec<u32>,
+    starts: Vec<u32>,
+    ends: Vec<u32>,
+    crossings: BinaryHeap<Crossing>,
+    /// Slots touched at the current event height, and (x, slot) to sort them.
+    touched: Vec<u32>,
+    by_x: Vec<(f64, u32)>,
+    /// The current event height's counter.
+    event: u32,
+    area: f64,
+}
+
+impl Sweep {
+    /// The area (px²) where `rule` holds (see the module documentation), for `pieces`, the
+    /// winding `k` at the top of the left side and its `jumps` `(height, step)` sorted by height.
+    pub(super) fn area(
+        &mut self,
+        pieces: &[Segment],
+        jumps: &[(f64, i32)],
+        k: i32,
+        rule: FillRule,
+    ) -> f64 {
+        let n = pieces.len();
+        self.list.reset(n + 1);
+        self.gaps.clear();
+        self.gaps.resize(
+            n + 1,
+            Gap {
+                piece: NIL,
+                since: 0.0,
+                winding: 0,
+                touched: 0,
+                derived: 0,
+            },
+        );
+        self.gaps[HEAD as usize].winding = k;
+        self.slot.clear();
+        self.slot.resize(n, NIL);
+        self.crossings.clear();
+        self.event = 0;
+        self.area = 0.0;
+        // Starts by height, then left to right (so a start usually lands right after the one
+        // before it); ends by height.
+        self.starts.clear();
+        self.starts.extend(0..n as u32);
+        self.starts.sort_unstable_by(|&a, &b| {
+            let (a, b) = (&pieces[a as usize], &pieces[b as usize]);
+            a.y0.total_cmp(&b.y0).then(a.x0.total_cmp(&b.x0))
+        });
+        self.ends.clear();
+        self.ends.extend(0..n as u32);
+        self.ends
+            .sort_unstable_by(|&a, &b| pieces[a as usize].y1.total_cmp(&pieces[b as usize].y1));
+
+        let (mut next_start, mut next_end, mut next_jump) = (0, 0, 0);
+        loop {
+            // The next event height.
+            let y = [
+                self.starts.get(next_start).map(|&p| pieces[p as usize].y0),
+                self.ends.get(next_end).map(|&p| pieces[p as usize].y1),
+                jumps.get(next_jump).map(|j| j.0),
+                self.crossings.peek().map(|c| c.y),
+            ]
+            .into_iter()
+            .flatten()
+            .min_by(f64::total_cmp);
+            let Some(y) = y else {
+                break;
+            };
+            self.event += 1;
+            self.touched.clear();
+
+            // Neighbours that cross here swap places (if they still are neighbours).
+            while let Some(c) = self.crossings.peek().copied().filter(|c| c.y == y) {
+                self.crossings.pop();
+                let (sa, sb) = (self.slot[c.a as usize], self.slot[c.b as usize]);
+                if sa == NIL || sb == NIL || self.list.next(sa) != sb {
+                    continue;
+                }
+                self.touch(self.list.prev(sa), y, pieces, rule);
+                self.touch(sa, y, pieces, rule);
+                self.touch(sb, y, pieces, rule);
+                self.gaps[sa as usize].piece = c.b;
+                self.gaps[sb as usize].piece = c.a;
+                self.slot[c.a as usize] = sb;
+                self.slot[c.b as usize] = sa;
+            }
+            // The winding along the left side steps.
+            while let Some(&(_, step)) = jumps.get(next_jump).filter(|j| j.0 == y) {
+                self.touch(HEAD, y, pieces, rule);
+                self.gaps[HEAD as usize].winding += step;
+                next_jump += 1;
+            }
+            // Pieces that end here leave; the gaps on both sides end.
+            while let Some(&p) = self.ends.get(next_end) {
+                if pieces[p as usize].y1 != y {
+                    break;
+                }
+                let s = self.slot[p as usize];
+                self.touch(self.list.prev(s), y, pieces, rule);
+                self.touch(s, y, pieces, rule);
+                self.list.remove(s);
+                self.gaps[s as usize].piece = NIL;
+                self.slot[p as usize] = NIL;
+                next_end += 1;
+            }
+            // Pieces that start here come in after the last active piece left of them; the
+            // gap they land in ends.
+            let mut last = NIL;
+            while let Some(&p) = self.starts.get(next_start) {
+                if pieces[p as usize].y0 != y {
+                    break;
+                }
+                let pred = self.place(p, last, y, pieces);
+                self.touch(pred, y, pieces, rule);
+                let s = p + 1;
+                self.list.insert_after(pred, s);
+                self.gaps[s as usize].piece = p;
+                self.gaps[s as usize].since = y;
+                self.slot[p as usize] = s;
+                self.touch(s, y, pieces, rule);
+                last = s;
+                next_start += 1;
+            }
+
+            self.derive_windings(y, pieces, rule);
+
+            // New neighbours: queue their crossing, if they have one below.
+            for i in 0..self.touched.len() {
+                let s = self.touched[i];
+                let next = self.list.next(s);
+                let piece = self.gaps[s as usize].piece;
+                if piece != NIL && next != NIL {
+                    self.queue_crossing(piece, self.gaps[next as usize].piece, y, pieces);
+                }
+            }
+        }
+        // Only the left side is left: its gap runs to the bottom.
+        self.close(HEAD, 1.0, pieces, rule);
+        self.area
+    }
+
+    /// The slot after which piece `p`, starting at height `y`, goes: the last active piece
+    /// left of it (the head if none). `last` is the slot of the start placed just before at
+    /// this height, tried first.
+    fn place(&self, p: u32, last: u32, y: f64, pieces: &[Segment]) -> u32 {
+        let new = &pieces[p as usize];
+        // Whether the piece in slot `s` is left of the new piece just below `y`: by x at `y`,
+        // and where they start together, by x where the first of them ends.
+        let is_left = |s: u32| {
+            let old = &pieces[self.gaps[s as usize].piece as usize];
+            let (xo, xn) = (old.x_at(y), new.x0);
+            if xo != xn {
+                return xo < xn;
+            }
+            let e = old.y1.min(new.y1);
+            old.x_at(e) <= new.x_at(e)
+        };
+        if last != NIL && is_left(last) {
+            let next = self.list.next(last);
+            if next == NIL || !is_left(next) {
+                return last;
+            }
+        }
+        self.list.locate(is_left)
+    }
+
+    /// Touch the gap of slot `s` at height `y`: close it, and remember it for
+    /// [`Self::derive_windings`] and for the crossing test of new neighbours.
+    #[inline]
+    fn touch(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
+        self.close(s, y, pieces, rule);
+        let gap = &mut self.gaps[s as usize];
+        if gap.touched != self.event {
+            gap.touched = self.event;
+            self.touched.push(s);
+        }
+    }
+
+    /// Close the gap of slot `s` at height `y` and open it again there: add its area since it
+    /// opened if the rule holds for its winding.
+    #[inline]
+    fn close(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
+        let gap = self.gaps[s as usize];
+        let h = y - gap.since;
+        if h <= 0.0 {
+            return;
+        }
+        if rule.inside(gap.winding) {
+            // A trapezoid: its width at mid-height times its height.
+            let m = gap.since + 0.5 * h;
+            let x_own = match gap.piece {
+                NIL => 0.0,
+                p => pieces[p as usize].x_at(m),
+            };
+            let x_next = match self.list.next(s) {
+                NIL => 1.0,
+                next => pieces[self.gaps[next as usize].piece as usize].x_at(m),
+            };
+            self.area += h * (x_next - x_own);
+        }
+        self.gaps[s as usize].since = y;
+    }
+
+    /// Give every touched gap its winding below `y`, left to right: `w(gap of s) = w(gap left
+    /// of s) + dir(s)`, walking on past untouched gaps while their winding changes.
+    fn derive_windings(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
+        let event = self.event;
+        self.by_x.clear();
+        for &s in &self.touched {
+            match self.gaps[s as usize].piece {
+                _ if s == HEAD => self.by_x.push((-1.0, s)),
+                NIL => {}
+                p => self.by_x.push((pieces[p as usize].x_at(y), s)),
+            }
+        }
+        self.by_x.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let pending = |g: &Gap| g.touched == event && g.derived != event;
+        for i in 0..self.by_x.len() {
+            let mut s = self.by_x[i].1;
+            if !pending(&self.gaps[s as usize]) {
+                continue;
+            }
+            // Back to the first of this run of pending gaps: the gap left of it is settled.
+            while s != HEAD && pending(&self.gaps[self.list.prev(s) as usize]) {
+                s = self.list.prev(s);
+            }
+            while s != NIL {
+                let gap = self.gaps[s as usize];
+                let w = match gap.piece {
+                    NIL => gap.winding,
+                    p => {
+                        let left = self.gaps[self.list.prev(s) as usize].winding;
+                        left + pieces[p as usize].dir
+                    }
+                };
+                if !pending(&gap) && gap.winding == w {
+                    break;
+                }
+                // An untouched gap whose winding changes here ends here.
+                self.close(s, y, pieces, rule);
+                let gap = &mut self.gaps[s as usize];
+                gap.winding = w;
+                gap.derived = event;
+                s = self.list.next(s);
+            }
+        }
+    }
+
+    /// Queue the crossing of neighbours `a` (left) and `b` (right) at height `y`, if they cross
+    /// before the first of them ends.
+    fn queue_crossing(&mut self, a: u32, b: u32, y: f64, pieces: &[Segment]) {
+        let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
+        let end = pa.y1.min(pb.y1);
+        if end <= y || pb.x_at(end) >= pa.x_at(end) {
+            return;
+        }
+        // `d = x_b − x_a` is linear in y: from `d_top` where both are active to `d_end < 0`.
+        let top = pa.y0.max(pb.y0);
+        let d_top = pb.x_at(top) - pa.x_at(top);
+        let d_end = pb.x_at(end) - pa.x_at(end);
+        let at = if d_top > 0.0 {
+            top + (end - top) * (d_top / (d_top - d_end))
+        } else {
+            top
+        };
+        self.crossings.push(Crossing {
+            y: at.clamp(y, end),
+            a,
+            b,
+        });
+    }
+}

@@ -20,12 +20,15 @@
 //! rule is linear between them and coverage is exactly `min(|m|, 1)` (nonzero) or `m` folded
 //! into [0, 1] (even-odd). That holds when the pixel's pieces form one visit that is monotone
 //! in x or in y: such a chain cannot cross itself, so it cuts the pixel in two. Other single
-//! chains, and two chains that do not meet, are checked in [`chains`]. Every other pixel, where
-//! chains meet or one turns back on itself, goes to the exact resolve in [`resolve`] (Catmull 1978: clip to the pixel, then measure what the fill rule keeps).
+//! chains, and two chains that do not meet, are checked in [`chains`] (pixels of at most
+//! [`MAX_PROOF_PIECES`] pieces: the checks test pairs). Every other pixel, where chains meet
+//! or one turns back on itself, goes to the exact resolve in [`resolve`] (Catmull 1978: clip
+//! to the pixel, then measure what the fill rule keeps), one sweep down the pixel in
+//! O((n + k) log n) for n pieces and k crossings ([`sweep`]).
 //! Between visited pixels the winding is a constant integer, written as one span.
 //!
-//! Cost: proportional to the pieces (pixels the edges touch) plus the spans; rows the region
-//! does not reach are never visited.
+//! Cost: proportional to the pieces (pixels the edges touch) plus the spans, and a log factor
+//! and the crossings in resolved pixels; rows the region does not reach are never visited.
 
 mod chains;
 mod order;
@@ -148,6 +151,11 @@ impl CoverageEngine for ExactEngine {
     }
 }
 
+/// Past this many pieces in a pixel the proofs of [`chains`], which test pairs of pieces
+/// (O(n²)), cost more than the exact resolve, O(n log n) when nothing crosses: such a pixel is
+/// resolved (a chain monotone in x or y still needs no proof).
+const MAX_PROOF_PIECES: u32 = 64;
+
 /// Turn one row's visits, sorted by x, into cells and spans.
 fn fine_row(
     visits: &[Visit],
@@ -173,9 +181,10 @@ fn fine_row(
             .iter()
             .fold((0.0, 0.0), |(c, a), v| (c + v.cover, a + v.area));
         let chain = |v: &Visit| &pieces[v.first as usize..v.end as usize];
+        let provable = here.iter().map(|v| v.end - v.first).sum::<u32>() <= MAX_PROOF_PIECES;
         let exact_by_accumulation = match here {
-            [v] => v.is_monotone() || chains::is_simple(chain(v)),
-            [a, b] => chains::accumulation_is_exact(chain(a), a.dirs, chain(b), b.dirs),
+            [v] => v.is_monotone() || (provable && chains::is_simple(chain(v))),
+            [a, b] => provable && chains::accumulation_is_exact(chain(a), a.dirs, chain(b), b.dirs),
             _ => false,
         };
         let value = if exact_by_accumulation {

@@ -9,10 +9,18 @@ use crate::composite::{ColorSpace, Image};
 use crate::edges::{Line, LineSink};
 use crate::geometry::{flatten, Path, PathEl};
 use crate::render::{canvas_size, device_outline, display_list, Command, RenderOptions};
-use crate::scene::{Color, FillRule, Scene};
+use crate::scene::{FillRule, Scene};
 use crate::{Error, Result};
 use glam::DVec2;
 use tiny_skia as sk;
+
+#[cfg(feature = "svg")]
+mod resvg_bounds;
+#[cfg(feature = "svg")]
+pub use resvg_bounds::{
+    MAX_BLUR_STD_DEV, MAX_EMBEDDED_IMAGE_BYTES, MAX_EXPANDED_ELEMENTS, MAX_EXPANSION_EDGES,
+    MAX_IMAGE_PIXELS, MAX_MASK_DEPTH, MAX_NESTED_SVG_DEPTH, MAX_PATTERN_TILE_PIXELS, MAX_WORK,
+};
 
 /// A tiny-skia premultiplied RGBA8 pixmap as an [`Image`].
 fn image_from_pixmap(p: &sk::Pixmap) -> Image {
@@ -117,69 +125,401 @@ fn to_skia_path(path: &Path) -> Option<sk::Path> {
     b.finish()
 }
 
-/// Fill `path` into `pixmap` with tiny-skia's anti-aliased `fill_path`.
-fn fill(pixmap: &mut sk::Pixmap, path: &Path, rule: FillRule, color: Color, space: sk::ColorSpace) {
-    let Some(path) = to_skia_path(path) else {
-        return;
+/// The default byte budget of the reference renderers (2 GiB, the project's default for
+/// `--max-memory`).
+pub const DEFAULT_MAX_BYTES: u64 = 2 << 30;
+
+/// What the reference renderers may spend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Bytes of pixel buffers alive at once: the canvas, group layers and (for resvg)
+    /// masks, clip layers, filter results and pattern tiles; for tiny-skia also the
+    /// outlines of the group being drawn. Checked before anything is allocated.
+    pub max_bytes: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_bytes: DEFAULT_MAX_BYTES,
+        }
+    }
+}
+
+/// One draw item ready for tiny-skia: its outline in f32 and its paint.
+struct Item {
+    path: sk::Path,
+    rule: sk::FillRule,
+    paint: sk::Paint<'static>,
+    /// The pixels its anti-aliased fill may touch, `[x0, x1) × [y0, y1)`, on the canvas.
+    pixels: PixelRect,
+    /// Whether tiny-skia clips it to the canvas: then it must be drawn untranslated to get
+    /// the same pixels (see [`render_tiny_skia_with`]).
+    clipped: bool,
+}
+
+/// A pixel rectangle `[x0, x1) × [y0, y1)`, empty when `x0 >= x1` or `y0 >= y1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PixelRect {
+    x0: u32,
+    y0: u32,
+    x1: u32,
+    y1: u32,
+}
+
+impl PixelRect {
+    const EMPTY: PixelRect = PixelRect {
+        x0: u32::MAX,
+        y0: u32::MAX,
+        x1: 0,
+        y1: 0,
     };
+
+    fn is_empty(&self) -> bool {
+        self.x0 >= self.x1 || self.y0 >= self.y1
+    }
+
+    fn union(self, o: PixelRect) -> PixelRect {
+        if o.is_empty() {
+            return self;
+        }
+        PixelRect {
+            x0: self.x0.min(o.x0),
+            y0: self.y0.min(o.y0),
+            x1: self.x1.max(o.x1),
+            y1: self.y1.max(o.y1),
+        }
+    }
+
+    fn pixels(&self) -> u64 {
+        if self.is_empty() {
+            0
+        } else {
+            (self.x1 - self.x0) as u64 * (self.y1 - self.y0) as u64
+        }
+    }
+}
+
+/// The tiny-skia item for a draw command, or `None` when tiny-skia would draw nothing.
+fn item(
+    shape: &crate::scene::Shape,
+    transform: glam::DAffine2,
+    tolerance: f64,
+    (w, h): (u32, u32),
+    space: sk::ColorSpace,
+) -> Option<Item> {
+    let canvas = DVec2::new(w as f64, h as f64);
+    let outline = device_outline(shape, transform, tolerance, canvas);
+    let path = to_skia_path(&within_reach(&outline.path, w as f64, h as f64))?;
     let c = |v: f32| v.clamp(0.0, 1.0);
-    let Some(color) = sk::Color::from_rgba(c(color.r), c(color.g), c(color.b), c(color.a)) else {
-        return;
-    };
+    let color = shape.color;
+    let color = sk::Color::from_rgba(c(color.r), c(color.g), c(color.b), c(color.a))?;
     let mut paint = sk::Paint::default();
     paint.set_color(color);
     paint.anti_alias = true;
     paint.colorspace = space;
-    let rule = match rule {
+    let rule = match outline.rule {
         FillRule::NonZero => sk::FillRule::Winding,
         FillRule::EvenOdd => sk::FillRule::EvenOdd,
     };
-    pixmap.fill_path(&path, &paint, rule, sk::Transform::identity(), None);
+    // tiny-skia's anti-aliased fill touches the bounds rounded out, and clips the edges
+    // when those leave the pixmap.
+    let b = path.bounds();
+    let (l, t, r, btm) = (
+        b.left().floor(),
+        b.top().floor(),
+        b.right().ceil(),
+        b.bottom().ceil(),
+    );
+    let clipped = l < 0.0 || t < 0.0 || r > w as f32 || btm > h as f32;
+    let clamp = |v: f32, hi: u32| v.clamp(0.0, hi as f32) as u32;
+    let pixels = PixelRect {
+        x0: clamp(l, w),
+        y0: clamp(t, h),
+        x1: clamp(r, w),
+        y1: clamp(btm, h),
+    };
+    Some(Item {
+        path,
+        rule,
+        paint,
+        pixels,
+        clipped,
+    })
+}
+
+/// Fill `item` into a pixmap whose top left corner is at `origin` on the canvas.
+fn fill(pixmap: &mut sk::Pixmap, item: &Item, origin: (u32, u32)) {
+    // An integer translation of f32 points at or right of (below) the origin is exact, so
+    // tiny-skia sees the same fixed-point edges, shifted by whole pixels.
+    let ts = match origin {
+        (0, 0) => sk::Transform::identity(),
+        (x, y) => sk::Transform::from_translate(-(x as f32), -(y as f32)),
+    };
+    pixmap.fill_path(&item.path, &item.paint, item.rule, ts, None);
+}
+
+/// Render `scene` by filling our device-space outlines with tiny-skia, with the default
+/// [`Limits`].
+pub fn render_tiny_skia(scene: &Scene, options: &RenderOptions) -> Result<Image> {
+    render_tiny_skia_with(scene, options, &Limits::default())
 }
 
 /// Render `scene` by filling our device-space outlines with tiny-skia, one pixmap per open
 /// group layer, composited with tiny-skia's `draw_pixmap`.
-pub fn render_tiny_skia(scene: &Scene, options: &RenderOptions) -> Result<Image> {
+///
+/// A group layer covers the group's device bounds (the union of its items' outline bounds,
+/// rounded out and clipped to the canvas), not the whole canvas, and is composited at its
+/// offset. The pixels are the same as with canvas-sized layers: outside the bounds a layer
+/// is transparent, which leaves the layer below unchanged; inside, items are translated by
+/// whole pixels, exactly in f32. The one place translation could change tiny-skia's
+/// rounding is where it clips an outline to the pixmap, so a layer holding such an item
+/// starts at the canvas origin. (Canvases wider or taller than 8191 pixels are drawn by
+/// tiny-skia in tiles of its own, and may differ in the last bit where tiles meet.)
+///
+/// The peak of the canvas, the layers alive at once and the outlines of the group being
+/// drawn is charged against `limits.max_bytes` before anything is drawn.
+pub fn render_tiny_skia_with(
+    scene: &Scene,
+    options: &RenderOptions,
+    limits: &Limits,
+) -> Result<Image> {
     let (w, h, scale) = canvas_size(scene, options)?;
-    let new_pixmap = || sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")));
     let space = match options.color_space {
         ColorSpace::Srgb => sk::ColorSpace::Linear,
         ColorSpace::Linear => sk::ColorSpace::FullSRGBGamma,
     };
-    let mut layers = vec![new_pixmap()?];
-    for command in display_list(scene, scale) {
-        match command {
-            Command::PushLayer => layers.push(new_pixmap()?),
+    let base_bytes = 4 * w as u64 * h as u64;
+    check_bytes(base_bytes, limits, || format!("a {w} × {h} canvas"))?;
+    let mut base = sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")))?;
+    let list = display_list(scene, scale);
+    let mut i = 0;
+    while i < list.len() {
+        match list[i] {
+            Command::Draw { shape, transform } => {
+                if let Some(item) = item(shape, transform, options.tolerance, (w, h), space) {
+                    fill(&mut base, &item, (0, 0));
+                }
+                i += 1;
+            }
+            Command::PushLayer => {
+                let end = matching_pop(&list, i);
+                let group = &list[i..=end];
+                let items: Vec<Option<Item>> = group
+                    .iter()
+                    .map(|c| match *c {
+                        Command::Draw { shape, transform } => {
+                            item(shape, transform, options.tolerance, (w, h), space)
+                        }
+                        _ => None,
+                    })
+                    .collect();
+                let layers = layer_rects(group, &items);
+                let outlines: u64 = items
+                    .iter()
+                    .flatten()
+                    .map(|it| 8 * it.path.points().len() as u64 + it.path.verbs().len() as u64)
+                    .sum();
+                let peak = base_bytes + outlines + peak_layer_bytes(group, &layers);
+                check_bytes(peak, limits, || {
+                    let px = (peak - base_bytes - outlines) / 4;
+                    format!("group layers of {px} pixels alive at once")
+                })?;
+                draw_group(group, &items, &layers, &mut base);
+                i = end + 1;
+            }
+            // Layers are balanced, every pop is consumed with its push.
+            Command::PopLayer(_) => i += 1,
+        }
+    }
+    Ok(image_from_pixmap(&base))
+}
+
+/// Refuse `bytes` over the budget.
+fn check_bytes(bytes: u64, limits: &Limits, what: impl Fn() -> String) -> Result<()> {
+    if bytes > limits.max_bytes {
+        return Err(Error::Canvas(format!(
+            "{} would take tiny-skia's pixmaps to {} MiB, over the memory budget of {} MiB",
+            what(),
+            bytes.div_ceil(1 << 20),
+            limits.max_bytes.div_ceil(1 << 20)
+        )));
+    }
+    Ok(())
+}
+
+/// The index of the `PopLayer` closing the `PushLayer` at `start`.
+fn matching_pop(list: &[Command], start: usize) -> usize {
+    let mut depth = 0usize;
+    for (i, c) in list.iter().enumerate().skip(start) {
+        match c {
+            Command::PushLayer => depth += 1,
+            Command::PopLayer(_) => {
+                depth -= 1;
+                if depth == 0 {
+                    return i;
+                }
+            }
+            Command::Draw { .. } => {}
+        }
+    }
+    list.len() - 1
+}
+
+/// For each `PushLayer` of `group`, the canvas rectangle its layer covers (empty when
+/// nothing in it can show).
+fn layer_rects(group: &[Command], items: &[Option<Item>]) -> Vec<PixelRect> {
+    // (content bounds, whether an item drawn straight into this layer is clipped, index)
+    let mut open: Vec<(PixelRect, bool, usize)> = Vec::new();
+    let mut rects = vec![PixelRect::EMPTY; group.len()];
+    for (i, c) in group.iter().enumerate() {
+        match c {
+            Command::PushLayer => open.push((PixelRect::EMPTY, false, i)),
+            Command::Draw { .. } => {
+                if let (Some(top), Some(item)) = (open.last_mut(), &items[i]) {
+                    top.0 = top.0.union(item.pixels);
+                    top.1 |= item.clipped && !item.pixels.is_empty();
+                }
+            }
+            Command::PopLayer(_) => {
+                let Some((bounds, clipped, at)) = open.pop() else {
+                    continue;
+                };
+                rects[at] = match (bounds.is_empty(), clipped) {
+                    (true, _) => PixelRect::EMPTY,
+                    (false, true) => PixelRect {
+                        x0: 0,
+                        y0: 0,
+                        ..bounds
+                    },
+                    (false, false) => bounds,
+                };
+                if let Some(parent) = open.last_mut() {
+                    parent.0 = parent.0.union(bounds);
+                }
+            }
+        }
+    }
+    rects
+}
+
+/// The most bytes of group layers alive at once while `group` is drawn.
+fn peak_layer_bytes(group: &[Command], layers: &[PixelRect]) -> u64 {
+    let (mut live, mut peak, mut stack) = (0u64, 0u64, Vec::new());
+    for (i, c) in group.iter().enumerate() {
+        match c {
+            Command::PushLayer => {
+                let bytes = 4 * layers[i].pixels();
+                live += bytes;
+                peak = peak.max(live);
+                stack.push(bytes);
+            }
+            Command::PopLayer(_) => live -= stack.pop().unwrap_or(0),
+            Command::Draw { .. } => {}
+        }
+    }
+    peak
+}
+
+/// Draw one top-level group (from its `PushLayer` to its `PopLayer`) onto `base`.
+fn draw_group(
+    group: &[Command],
+    items: &[Option<Item>],
+    layers: &[PixelRect],
+    base: &mut sk::Pixmap,
+) {
+    // The open layers with their origin on the canvas; `None` for a layer nothing shows in.
+    let mut open: Vec<Option<(sk::Pixmap, (u32, u32))>> = Vec::new();
+    for (i, c) in group.iter().enumerate() {
+        match *c {
+            Command::PushLayer => {
+                let r = layers[i];
+                let layer = if r.is_empty() {
+                    None
+                } else {
+                    sk::Pixmap::new(r.x1 - r.x0, r.y1 - r.y0).map(|p| (p, (r.x0, r.y0)))
+                };
+                open.push(layer);
+            }
+            Command::Draw { .. } => {
+                if let (Some(Some((pixmap, origin))), Some(item)) = (open.last_mut(), &items[i]) {
+                    fill(pixmap, item, *origin);
+                }
+            }
             Command::PopLayer(opacity) => {
-                let top = layers.pop().expect("layer pushed");
+                let Some(Some((top, origin))) = open.pop() else {
+                    continue;
+                };
+                let (below, at) = match open.last_mut() {
+                    Some(Some((pixmap, at))) => (pixmap, *at),
+                    // A parent's bounds hold its children's, so an empty parent has no
+                    // drawn child; only the base remains.
+                    Some(None) => continue,
+                    None => (&mut *base, (0, 0)),
+                };
                 let paint = sk::PixmapPaint {
                     opacity,
                     ..Default::default()
                 };
-                let below = layers.last_mut().expect("base layer");
-                below.draw_pixmap(0, 0, top.as_ref(), &paint, sk::Transform::identity(), None);
-            }
-            Command::Draw { shape, transform } => {
-                let canvas = glam::DVec2::new(w as f64, h as f64);
-                let outline = device_outline(shape, transform, options.tolerance, canvas);
-                let path = within_reach(&outline.path, w as f64, h as f64);
-                let top = layers.last_mut().expect("base layer");
-                fill(top, &path, outline.rule, shape.color, space);
+                let (dx, dy) = (origin.0 as i32 - at.0 as i32, origin.1 as i32 - at.1 as i32);
+                below.draw_pixmap(
+                    dx,
+                    dy,
+                    top.as_ref(),
+                    &paint,
+                    sk::Transform::identity(),
+                    None,
+                );
             }
         }
     }
-    Ok(image_from_pixmap(&layers[0]))
+}
+
+/// Render SVG text with resvg at the canvas size `options` gives for `scene`, with the
+/// default [`Limits`]. See [`render_resvg_with`].
+#[cfg(feature = "svg")]
+pub fn render_resvg(svg_text: &str, scene: &Scene, options: &RenderOptions) -> Result<Image> {
+    render_resvg_with(svg_text, scene, options, &Limits::default())
 }
 
 /// Render SVG text with resvg at the canvas size `options` gives for `scene` (the same
 /// document parsed by our reader), so both methods produce the same pixel grid.
+///
+/// Nothing but `svg_text` is read: `<image>` elements that name files or URLs draw nothing,
+/// embedded (`data:`) images are capped in size. Before resvg draws, the document's
+/// expanded size and the tree's pixel buffers and work are estimated the way resvg 0.49
+/// renders it, and a document over a bound is refused with [`Error::Svg`] naming it (see
+/// the module `resvg_bounds` for the bounds and what is still not bounded).
 #[cfg(feature = "svg")]
-pub fn render_resvg(svg_text: &str, scene: &Scene, options: &RenderOptions) -> Result<Image> {
+pub fn render_resvg_with(
+    svg_text: &str,
+    scene: &Scene,
+    options: &RenderOptions,
+    limits: &Limits,
+) -> Result<Image> {
+    use resvg::usvg;
     let (w, h, _) = canvas_size(scene, options)?;
-    let tree = resvg::usvg::Tree::from_str(svg_text, &resvg::usvg::Options::default())
-        .map_err(|e| Error::Svg(format!("resvg: {e}")))?;
+    let refused = |why: String| Error::Svg(format!("resvg: {why}"));
+    let resolver = resvg_bounds::Resolver::default();
+    // usvg and resvg are third-party code on hostile input: a panic in either is reported
+    // as an error.
+    let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let doc = roxmltree::Document::parse_with_options(svg_text, resvg_bounds::xml_options())
+            .map_err(|e| e.to_string())?;
+        resvg_bounds::check_expansion(&doc)?;
+        usvg::Tree::from_xmltree(&doc, &resolver.options()).map_err(|e| e.to_string())
+    }));
+    let tree = match parsed {
+        Ok(Ok(tree)) => tree,
+        Ok(Err(why)) => return Err(refused(resolver.refusal().unwrap_or(why))),
+        Err(_) => return Err(refused("usvg failed on this document (it panicked)".into())),
+    };
+    if let Some(why) = resolver.refusal() {
+        return Err(refused(why));
+    }
     let size = tree.size();
     let transform = sk::Transform::from_scale(w as f32 / size.width(), h as f32 / size.height());
+    resvg_bounds::check_tree(&tree, transform, w, h, limits.max_bytes).map_err(refused)?;
     let mut pixmap = sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")))?;
     // resvg parses and strokes on its own, so its geometry cannot be kept within tiny-skia's
     // reach as ours is; a panic inside it is reported as an error.

@@ -32,6 +32,7 @@
 
 mod chains;
 mod order;
+mod radix;
 mod resolve;
 mod sweep;
 

@@ -68,6 +68,7 @@
 //! few ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
 
 use super::order::{OrderedList, HEAD, NIL};
+use super::radix::sort_by_height;
 use crate::scene::FillRule;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -148,8 +149,10 @@ pub(super) struct Sweep {
     gaps: Vec<Gap>,
     /// Per piece: its slot while it is active, NIL before and after.
     slot: Vec<u32>,
-    starts: Vec<u32>,
-    ends: Vec<u32>,
+    /// The pieces in the order they start, and `(y1, piece)` in the order they end.
+    pieces: Vec<Segment>,
+    ends: Vec<(f64, u32)>,
+    scratch: Vec<(f64, u32)>,
     crossings: BinaryHeap<Crossing>,
     /// Slots touched at the current event height, and (x, slot) to sort them.
     touched: Vec<u32>,
@@ -169,6 +172,27 @@ impl Sweep {
         k: i32,
         rule: FillRule,
     ) -> f64 {
+        // The pieces in the order they start, and their ends in order: sorted by height, ties
+        // kept in the order they come (along their chains, so pieces that meet at a vertex
+        // come together and the sweep visits its memory mostly in order).
+        self.ends.clear();
+        self.ends
+            .extend(pieces.iter().enumerate().map(|(i, p)| (p.y0, i as u32)));
+        sort_by_height(&mut self.ends, &mut self.scratch);
+        let mut sorted = std::mem::take(&mut self.pieces);
+        sorted.clear();
+        sorted.extend(self.ends.iter().map(|&(_, i)| pieces[i as usize]));
+        self.ends.clear();
+        self.ends
+            .extend(sorted.iter().enumerate().map(|(i, p)| (p.y1, i as u32)));
+        sort_by_height(&mut self.ends, &mut self.scratch);
+        let area = self.sweep(&sorted, jumps, k, rule);
+        self.pieces = sorted;
+        area
+    }
+
+    /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
+    fn sweep(&mut self, pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
         let n = pieces.len();
         self.list.reset(n + 1);
         self.gaps.clear();
@@ -188,25 +212,13 @@ impl Sweep {
         self.crossings.clear();
         self.event = 0;
         self.area = 0.0;
-        // Starts by height, then left to right (so a start usually lands right after the one
-        // before it); ends by height.
-        self.starts.clear();
-        self.starts.extend(0..n as u32);
-        self.starts.sort_unstable_by(|&a, &b| {
-            let (a, b) = (&pieces[a as usize], &pieces[b as usize]);
-            a.y0.total_cmp(&b.y0).then(a.x0.total_cmp(&b.x0))
-        });
-        self.ends.clear();
-        self.ends.extend(0..n as u32);
-        self.ends
-            .sort_unstable_by(|&a, &b| pieces[a as usize].y1.total_cmp(&pieces[b as usize].y1));
 
         let (mut next_start, mut next_end, mut next_jump) = (0, 0, 0);
         loop {
             // The next event height.
             let y = [
-                self.starts.get(next_start).map(|&p| pieces[p as usize].y0),
-                self.ends.get(next_end).map(|&p| pieces[p as usize].y1),
+                pieces.get(next_start).map(|p| p.y0),
+                self.ends.get(next_end).map(|e| e.0),
                 jumps.get(next_jump).map(|j| j.0),
                 self.crossings.peek().map(|c| c.y),
             ]
@@ -241,12 +253,14 @@ impl Sweep {
                 next_jump += 1;
             }
             // Pieces that end here leave; the gaps on both sides end.
-            while let Some(&p) = self.ends.get(next_end) {
-                if pieces[p as usize].y1 != y {
+            let mut left_of_gone = NIL;
+            while let Some(&(end, p)) = self.ends.get(next_end) {
+                if end != y {
                     break;
                 }
                 let s = self.slot[p as usize];
-                self.touch(self.list.prev(s), y, pieces, rule);
+                left_of_gone = self.list.prev(s);
+                self.touch(left_of_gone, y, pieces, rule);
                 self.touch(s, y, pieces, rule);
                 self.list.remove(s);
                 self.gaps[s as usize].piece = NIL;
@@ -256,11 +270,17 @@ impl Sweep {
             // Pieces that start here come in after the last active piece left of them; the
             // gap they land in ends.
             let mut last = NIL;
-            while let Some(&p) = self.starts.get(next_start) {
-                if pieces[p as usize].y0 != y {
-                    break;
-                }
-                let pred = self.place(p, last, y, pieces);
+            while pieces.get(next_start).is_some_and(|p| p.y0 == y) {
+                let p = next_start as u32;
+                // Where to look first: a piece mostly starts where another ends (the one
+                // before it in its chain), and takes its place; or next to the one that
+                // started before it (where two start together, or left to right).
+                let last_left = if last == NIL {
+                    NIL
+                } else {
+                    self.list.prev(last)
+                };
+                let pred = self.place(p, [left_of_gone, last, last_left], y, pieces);
                 self.touch(pred, y, pieces, rule);
                 let s = p + 1;
                 self.list.insert_after(pred, s);
@@ -290,9 +310,8 @@ impl Sweep {
     }
 
     /// The slot after which piece `p`, starting at height `y`, goes: the last active piece
-    /// left of it (the head if none). `last` is the slot of the start placed just before at
-    /// this height, tried first.
-    fn place(&self, p: u32, last: u32, y: f64, pieces: &[Segment]) -> u32 {
+    /// left of it (the head if none). The `hints` (slots, or NIL) are tried before searching.
+    fn place(&self, p: u32, hints: [u32; 3], y: f64, pieces: &[Segment]) -> u32 {
         let new = &pieces[p as usize];
         // Whether the piece in slot `s` is left of the new piece just below `y`: by x at `y`,
         // and where they start together, by x where the first of them ends.
@@ -305,10 +324,13 @@ impl Sweep {
             let e = old.y1.min(new.y1);
             old.x_at(e) <= new.x_at(e)
         };
-        if last != NIL && is_left(last) {
-            let next = self.list.next(last);
-            if next == NIL || !is_left(next) {
-                return last;
+        for h in hints {
+            let active = h == HEAD || (h != NIL && self.gaps[h as usize].piece != NIL);
+            if active && (h == HEAD || is_left(h)) {
+                let next = self.list.next(h);
+                if next == NIL || !is_left(next) {
+                    return h;
+                }
             }
         }
         self.list.locate(is_left)
@@ -355,25 +377,23 @@ impl Sweep {
     /// of s) + dir(s)`, walking on past untouched gaps while their winding changes.
     fn derive_windings(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
         let event = self.event;
+        // Touched slots that are neighbours form runs, each derived in one walk from the gap
+        // left of it. Runs are walked left to right, so that each starts from a settled gap.
         self.by_x.clear();
         for &s in &self.touched {
             match self.gaps[s as usize].piece {
                 _ if s == HEAD => self.by_x.push((-1.0, s)),
-                NIL => {}
-                p => self.by_x.push((pieces[p as usize].x_at(y), s)),
+                NIL => {} // gone
+                p => {
+                    if self.gaps[self.list.prev(s) as usize].touched != event {
+                        self.by_x.push((pieces[p as usize].x_at(y), s));
+                    }
+                }
             }
         }
         self.by_x.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        let pending = |g: &Gap| g.touched == event && g.derived != event;
         for i in 0..self.by_x.len() {
             let mut s = self.by_x[i].1;
-            if !pending(&self.gaps[s as usize]) {
-                continue;
-            }
-            // Back to the first of this run of pending gaps: the gap left of it is settled.
-            while s != HEAD && pending(&self.gaps[self.list.prev(s) as usize]) {
-                s = self.list.prev(s);
-            }
             while s != NIL {
                 let gap = self.gaps[s as usize];
                 let w = match gap.piece {
@@ -383,7 +403,8 @@ impl Sweep {
                         left + pieces[p as usize].dir
                     }
                 };
-                if !pending(&gap) && gap.winding == w {
+                let pending = gap.touched == event && gap.derived != event;
+                if !pending && gap.winding == w {
                     break;
                 }
                 // An untouched gap whose winding changes here ends here.

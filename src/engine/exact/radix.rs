@@ -1,0 +1,96 @@
+//! Sorting the sweep's events by height: a least-significant-digit radix sort on the bits of
+//! the height, which takes a few passes over the events for any n (a comparison sort of 10⁵
+//! events is most of a dense pixel's time), keeps events of equal height in the order they
+//! come, and allocates nothing once its scratch buffer has grown.
+
+/// Short lists go to the standard library's stable sort (no allocation below about 256).
+const SHORT: usize = 256;
+/// Bits a pass (six passes; 2¹¹ counters a pass).
+const DIGIT: usize = 11;
+const MASK: usize = (1 << DIGIT) - 1;
+const PASSES: usize = u64::BITS as usize / DIGIT + 1;
+
+/// Sort `items` by their height `.0` in the order of [`f64::total_cmp`], keeping the order of
+/// equal heights. `scratch` is working memory (its contents do not matter).
+pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64, u32)>) {
+    if items.len() <= SHORT {
+        items.sort_by_key(|e| ordered_bits(e.0));
+        return;
+    }
+    scratch.clear();
+    scratch.resize(items.len(), (0.0, 0));
+    // The counts of every digit's values, in one pass.
+    let mut counts = [[0u32; 1 << DIGIT]; PASSES];
+    let digit = |e: &(f64, u32), pass: usize| (ordered_bits(e.0) >> (pass * DIGIT)) as usize & MASK;
+    for e in items.iter() {
+        for (pass, c) in counts.iter_mut().enumerate() {
+            c[digit(e, pass)] += 1;
+        }
+    }
+    for (pass, c) in counts.iter_mut().enumerate() {
+        // A digit every item shares leaves the order as it is.
+        if c.contains(&(items.len() as u32)) {
+            continue;
+        }
+        // Counts to first positions, then each item to the next place of its digit.
+        let mut first = 0;
+        for c in c.iter_mut() {
+            (*c, first) = (first, first + *c);
+        }
+        for e in items.iter() {
+            let d = digit(e, pass);
+            scratch[c[d] as usize] = *e;
+            c[d] += 1;
+        }
+        std::mem::swap(items, scratch);
+    }
+}
+
+/// The bits of `v` as an unsigned integer in the order of [`f64::total_cmp`].
+#[inline]
+fn ordered_bits(v: f64) -> u64 {
+    let b = v.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sorts_like_a_stable_total_order_sort() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut scratch = Vec::new();
+        for n in [0, 1, 5, 256, 257, 3000] {
+            // Heights with many repeats, both zeros, tiny and huge magnitudes, negatives.
+            let pool = [0.0, -0.0, 1.0, 0.5, 1e-300, 5e-324, -2.5, 0.1, 1e300, 0.75];
+            let mut items: Vec<(f64, u32)> = (0..n)
+                .map(|i| {
+                    let r = next();
+                    let y = if r % 3 == 0 {
+                        pool[(r >> 8) as usize % pool.len()]
+                    } else {
+                        (r >> 11) as f64 / (1u64 << 53) as f64
+                    };
+                    (y, i)
+                })
+                .collect();
+            let mut want = items.clone();
+            want.sort_by(|a, b| a.0.total_cmp(&b.0));
+            sort_by_height(&mut items, &mut scratch);
+            let bits =
+                |v: &[(f64, u32)]| v.iter().map(|e| (e.0.to_bits(), e.1)).collect::<Vec<_>>();
+            assert_eq!(bits(&items), bits(&want), "n = {n}");
+        }
+    }
+}

@@ -37,6 +37,7 @@
 
 mod chains;
 mod order;
+mod radix;
 mod rect;
 mod resolve;
 mod sweep;

@@ -13,6 +13,7 @@ mod exact_reference;
 mod fuzz_regressions;
 mod hostile_files;
 mod hostile_input;
+mod hostile_reader;
 mod metrics;
 mod point_engine;
 mod properties;

@@ -11,6 +11,7 @@ mod determinism;
 mod exact_reference;
 mod fuzz_regressions;
 mod hostile_input;
+mod hostile_reference;
 mod metrics;
 mod point_engine;
 mod properties;

@@ -14,6 +14,7 @@ mod fuzz_regressions;
 mod hostile_files;
 mod hostile_input;
 mod hostile_reader;
+mod hostile_reference;
 mod metrics;
 mod point_engine;
 mod properties;

@@ -12,8 +12,8 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use prefilter::engine::PointEngine;
+use prefilter::pipeline::render_with_engine;
 use prefilter::reference::render_tiny_skia;
-use prefilter::render::render_with_engine;
 use prefilter::{Color, ExactEngine, FillRule, Path, RenderOptions, Scene, Shape};
 use std::hint::black_box;
 

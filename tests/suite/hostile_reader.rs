@@ -10,7 +10,7 @@
 #![cfg(feature = "svg")]
 
 use crate::support::run::{self, Run};
-use prefilter::budget::{format_bytes, parse_bytes, Budget, DEFAULT_MAX_MEMORY};
+use prefilter::budget::{format_bytes, Budget, DEFAULT_MAX_MEMORY};
 use prefilter::svg::parse_with;
 use prefilter::{Error, Style};
 use std::path::Path;
@@ -230,22 +230,7 @@ fn budget_is_shared_by_threads_without_losing_a_charge() {
 
 #[test]
 fn byte_counts_parse_like_the_option_says() {
-    for (text, bytes) in [
-        ("2GiB", 2u64 << 30),
-        ("512MiB", 512 << 20),
-        ("512 mib", 512 << 20),
-        ("1e9", 1_000_000_000),
-        ("123", 123),
-        ("1.5KiB", 1536),
-        ("3GB", 3_000_000_000),
-        ("4k", 4096),
-        ("10B", 10),
-    ] {
-        assert_eq!(parse_bytes(text), Ok(bytes), "{text}");
-    }
-    for text in ["", "-1", "0", "NaN", "12XB", "GiB", "0.4"] {
-        assert!(parse_bytes(text).is_err(), "{text} should be refused");
-    }
+    // Sizes on the command line are parsed by `input::parse_byte_size` (its own tests).
     assert_eq!(format_bytes(2 << 30), "2 GiB");
     assert_eq!(format_bytes(194), "194 B");
     assert_eq!(format_bytes(1536), "1.50 KiB");

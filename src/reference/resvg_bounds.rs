@@ -1,42 +1,55 @@
 //! What `--method resvg` may read and spend, checked before resvg draws anything.
 //!
-//! Three layers, in the order a document meets them:
+//! Three checks, in the order a document meets them:
 //!
 //! 1. **Reading.** usvg's `<image>` resolver is replaced: string hrefs (paths, `file:` URLs,
 //!    anything that is not a `data:` URL) resolve to nothing, so no file is opened, stat'ed or
 //!    read; `data:` URLs are accepted up to [`MAX_EMBEDDED_IMAGE_BYTES`] decoded, nested SVG
-//!    documents up to [`MAX_NESTED_SVG_DEPTH`] deep. No resources directory is set and no
-//!    font is loaded (this build has no usvg `text` feature; text is not drawn).
-//! 2. **Expansion.** usvg converts a `mask`, `clip-path`, `filter` or pattern `fill` once per
-//!    element that references it when its units are `objectBoundingBox` (the default), so a
-//!    chain of masks that each reference the next twice grows exponentially inside
-//!    `Tree::from_xmltree`, before any tree exists to inspect. [`check_expansion`] counts the
-//!    elements the document has once every reference is expanded and refuses more than
-//!    [`MAX_EXPANDED_ELEMENTS`].
+//!    documents up to [`MAX_NESTED_SVG_DEPTH`] deep (each checked as in 2). No resources
+//!    directory is set and no font is loaded: this build has no usvg `text` feature, so
+//!    there is no font database at all and text is not drawn.
+//! 2. **Expansion.** usvg converts a mask, clip path, filter or pattern once for each element
+//!    that references it when its units are `objectBoundingBox` (the default), and copies
+//!    `<use>` targets, so masks whose content references the next mask twice grow
+//!    exponentially inside `Tree::from_xmltree`, before any tree exists to inspect; each
+//!    level of references is also a level of recursion in usvg and resvg. [`check_expansion`]
+//!    counts the elements (and attribute bytes) the document has once every reference is
+//!    expanded, and how deep they nest, and refuses more than [`MAX_EXPANDED_ELEMENTS`] or
+//!    [`MAX_EXPANSION_DEPTH`].
 //! 3. **Rendering.** [`check_tree`] walks the usvg tree the way resvg 0.49 renders it and
 //!    adds up, before rendering, the pixel buffers each step allocates (group layers, masks,
-//!    clip layers, filter results, pattern tiles, nested SVG images) and the pixel work
-//!    (pixels touched, weighted by the per-pixel cost of each filter primitive). Refused:
-//!    buffers alive at once over the byte budget, work over [`MAX_WORK`], masks nested over
-//!    [`MAX_MASK_DEPTH`], pattern tiles over [`MAX_PATTERN_TILE_PIXELS`], raster images over
-//!    [`MAX_IMAGE_PIXELS`], Gaussian blurs over [`MAX_BLUR_STD_DEV`] device pixels.
+//!    clip layers, filter results, pattern tiles, nested SVG images) and the work (pixels
+//!    touched, weighted by the measured per-pixel cost of each filter primitive; dashes;
+//!    path points; nodes). Refused: buffers alive at once over the byte budget, work over
+//!    [`MAX_WORK`], masks nested over [`MAX_MASK_DEPTH`], pattern tiles over
+//!    [`MAX_PATTERN_TILE_PIXELS`], raster images over [`MAX_IMAGE_PIXELS`] (by the size
+//!    usvg reads from their header), blurs over [`MAX_BLUR_STD_DEV`] device pixels, filter
+//!    regions past resvg's integer range (where it would panic).
 //!
-//! The estimate follows resvg's code (layer bounds clamped to its 5 × 5 canvas region,
-//! filter regions clamped to the layer, morphology radii clamped to the region, pattern
-//! tiles at the device scale), and errs on the side of more: a path is charged its whole
-//! bounding box, each filter primitive three transient copies of its region.
+//! The walk follows resvg's code (layers the size of the group's layer bounds clamped to
+//! its 5 × 5 canvas region, filter regions clamped to the layer, morphology radii clamped
+//! to the region, pattern tiles at the device scale), and errs on the side of more: a path
+//! is charged its whole bounding box, each filter primitive three transient copies of its
+//! region besides the result it keeps. For nested layers it predicts the address space
+//! resvg allocates (measured: 1857 MiB predicted, 1.80 GiB peak resident for eleven nested
+//! layers at 2048²; resident memory can be lower, tiny-skia leaves untouched pages
+//! unmapped).
 //!
-//! Still not bounded here (see also the README):
-//! - usvg's own parsing of the text (roxmltree and usvg's `<use>` expansion, which usvg
-//!   caps at 1,000,000 nodes itself), and the time to expand references up to
-//!   [`MAX_EXPANDED_ELEMENTS`] — linear in the input, not in its parameters;
-//! - the decoded size of a `data:` URL before the cap applies: usvg decodes it before the
-//!   resolver sees it (at most the input's own size, which `--max-input` bounds);
-//! - path geometry inside tiny-skia (stroking, dashing — tiny-skia caps dashes at 10⁶ per
-//!   path — and edge building), charged only by point count; the f32 output image
-//!   (16 bytes a pixel), like every method's;
-//! - the estimate itself: it models resvg 0.49's allocations, and a later resvg that
-//!   allocates differently needs this walk updated.
+//! Not bounded here:
+//! - usvg's parsing of the text into its own tree (roxmltree, CSS, `<use>` copies, which
+//!   usvg caps at 1,000,000 nodes itself) — linear in the input after check 2 — and the
+//!   checks themselves (linear; the walk stops at [`MAX_WORK`]);
+//! - a `data:` URL is decoded by usvg before the resolver sees its size: at most the size of
+//!   the input, which the caller bounds;
+//! - raster images are never decoded (this build of resvg has no `raster-images`), so only
+//!   their header is checked;
+//! - the time is an estimate: the weights are measured on resvg 0.49 (about a nanosecond a
+//!   unit on one unloaded core), a slower machine takes longer for the same work, and
+//!   tiny-skia's path work (edge building, stroking) is charged by point count and
+//!   bounding box, not by its exact cost;
+//! - the model is resvg 0.49's: a later resvg that allocates differently needs this walk
+//!   updated (the hostile tests would show it);
+//! - the f32 output image (16 bytes a pixel) and the document text, as for every method.
 
 use crate::render::MAX_CANVAS_PIXELS;
 use resvg::tiny_skia::{IntRect, Rect, Transform};
@@ -57,6 +70,13 @@ pub const MAX_NESTED_SVG_DEPTH: usize = 8;
 /// Elements a document may have once usvg has expanded every reference (the figure usvg
 /// uses for its own node limit).
 pub const MAX_EXPANDED_ELEMENTS: u64 = 1_000_000;
+
+/// Attribute bytes that count as one more element in [`check_expansion`].
+pub const ATTRIBUTE_BYTES_PER_ELEMENT: u64 = 128;
+
+/// How deep elements and the references between them may nest once expanded: usvg and
+/// resvg recurse for each level, on the caller's stack.
+pub const MAX_EXPANSION_DEPTH: usize = 1024;
 
 /// References [`check_expansion`] follows at most: elements times style sheet references.
 pub const MAX_EXPANSION_EDGES: u64 = 1 << 24;
@@ -80,6 +100,12 @@ const NODE_WORK: u64 = 64;
 
 /// Work per path point (tiny-skia's edge building).
 const POINT_WORK: u64 = 4;
+
+/// Work per dash (tiny-skia cuts the path and strokes each piece).
+const DASH_WORK: u64 = 64;
+
+/// tiny-skia's limit on the dashes of one path.
+const MAX_DASHES: f32 = 1e6;
 
 /// Work per pixel of a path's bounding box, for each of fill and stroke (measured: two).
 const AREA_WORK: u64 = 2;
@@ -218,8 +244,25 @@ pub(super) fn xml_options<'a>() -> roxmltree::ParsingOptions<'a> {
     }
 }
 
-/// Refuse a document with more than [`MAX_EXPANDED_ELEMENTS`] elements once each reference
-/// (`url(#id)` in any attribute, `href="#id"`) is replaced by a copy of what it names.
+/// Elements usvg converts only where they are referenced (or, for `defs`, whose content
+/// it converts only that way): met as a child, each counts as one element.
+const RESOURCES: &[&str] = &[
+    "defs",
+    "clipPath",
+    "mask",
+    "marker",
+    "pattern",
+    "symbol",
+    "filter",
+    "linearGradient",
+    "radialGradient",
+];
+
+/// Refuse a document whose expansion is over [`MAX_EXPANDED_ELEMENTS`] or nested deeper
+/// than [`MAX_EXPANSION_DEPTH`]: the size and depth of the tree usvg builds when each
+/// reference (`url(#id)` in any attribute, `href="#id"`) is replaced by a copy of what it
+/// names. An element counts one, plus one for each [`ATTRIBUTE_BYTES_PER_ELEMENT`] bytes of
+/// its attribute values (path data is parsed for each copy).
 ///
 /// Counted over the reference graph with memoisation, so the count is linear in the
 /// document; a reference back into an element still being counted adds nothing (usvg drops
@@ -241,19 +284,29 @@ pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> 
         .collect();
     sheet.sort_unstable_by_key(|id| id.get_usize());
     sheet.dedup();
-    // Children, then the references in attributes.
-    let own = |n: roxmltree::Node| -> Vec<NodeId> {
-        let children = n.children().filter(|c| c.is_element()).map(|c| c.id());
-        let refs = n.attributes().flat_map(|a| {
+    let is_resource = |n: &roxmltree::Node| RESOURCES.contains(&n.tag_name().name());
+    // An element's own weight, and what it expands into: the children usvg converts in
+    // place, then the references in its attributes.
+    let own = |n: roxmltree::Node| -> (u64, Vec<NodeId>) {
+        let attribute_bytes: usize = n.attributes().map(|a| a.value().len()).sum();
+        let mut weight = 1 + attribute_bytes as u64 / ATTRIBUTE_BYTES_PER_ELEMENT;
+        let mut next = Vec::new();
+        for c in n.children().filter(|c| c.is_element()) {
+            if is_resource(&c) {
+                weight += 1;
+            } else {
+                next.push(c.id());
+            }
+        }
+        for a in n.attributes() {
             let local = match a.name() {
                 "href" => a.value().strip_prefix('#'),
                 _ => None,
             };
-            local.into_iter().chain(url_refs(a.value()))
-        });
-        children
-            .chain(refs.filter_map(|id| ids.get(id).copied()))
-            .collect()
+            let refs = local.into_iter().chain(url_refs(a.value()));
+            next.extend(refs.filter_map(|id| ids.get(id).copied()));
+        }
+        (weight, next)
     };
 
     #[derive(Clone, Copy)]
@@ -262,13 +315,21 @@ pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> 
         Open,
         Done(u64),
     }
-    /// One element being counted: its own successors, how many of those and of the
-    /// sheet's are counted, and its total so far.
+    /// One element being counted: what it expands into, how many of those and of the
+    /// sheet's references are counted, and its total so far.
     struct Frame {
         own: Vec<NodeId>,
         next: usize,
         total: u64,
     }
+    let frame = |n: roxmltree::Node| {
+        let (weight, own) = own(n);
+        Frame {
+            own,
+            next: 0,
+            total: weight,
+        }
+    };
     let over = || {
         format!(
             "more than {MAX_EXPANDED_ELEMENTS} elements once references (masks, clip paths, \
@@ -279,24 +340,17 @@ pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> 
     let root = doc.root_element();
     state[root.id().get_usize()] = State::Open;
     // An explicit stack: documents may nest deeper than the call stack allows.
-    let mut stack = vec![(
-        root.id(),
-        Frame {
-            own: own(root),
-            next: 0,
-            total: 1,
-        },
-    )];
+    let mut stack = vec![(root.id(), frame(root))];
     let mut edges = 0u64;
-    while let Some((id, frame)) = stack.last_mut() {
-        let successor = frame
+    while let Some((id, top)) = stack.last_mut() {
+        let successor = top
             .own
-            .get(frame.next)
-            .or_else(|| sheet.get(frame.next - frame.own.len()))
+            .get(top.next)
+            .or_else(|| sheet.get(top.next - top.own.len()))
             .copied();
-        frame.next += 1;
+        top.next += 1;
         let Some(next) = successor else {
-            let (id, total) = (*id, frame.total);
+            let (id, total) = (*id, top.total);
             state[id.get_usize()] = State::Done(total);
             stack.pop();
             if let Some((_, parent)) = stack.last_mut() {
@@ -316,8 +370,8 @@ pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> 
         }
         match state[next.get_usize()] {
             State::Done(n) => {
-                frame.total = frame.total.saturating_add(n);
-                if frame.total > MAX_EXPANDED_ELEMENTS {
+                top.total = top.total.saturating_add(n);
+                if top.total > MAX_EXPANDED_ELEMENTS {
                     return Err(over());
                 }
             }
@@ -327,16 +381,14 @@ pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> 
                 let Some(node) = doc.get_node(next) else {
                     continue;
                 };
+                // usvg and resvg recurse once for each level of the expanded tree.
+                if stack.len() >= MAX_EXPANSION_DEPTH {
+                    return Err(format!(
+                        "elements and references nested more than {MAX_EXPANSION_DEPTH} deep"
+                    ));
+                }
                 state[next.get_usize()] = State::Open;
-                let own = own(node);
-                stack.push((
-                    next,
-                    Frame {
-                        own,
-                        next: 0,
-                        total: 1,
-                    },
-                ));
+                stack.push((next, frame(node)));
             }
         }
     }
@@ -553,6 +605,26 @@ impl Walk {
             path.fill().map(|f| f.paint()),
             path.stroke().map(|s| s.paint()),
         ];
+        // tiny-skia dashes in user space and gives up on a path past 10⁶ dashes.
+        let dashes = match path.stroke().and_then(|s| s.dasharray()) {
+            Some(array) => {
+                let length: f32 = path
+                    .data()
+                    .points()
+                    .windows(2)
+                    .map(|p| p[0].distance(p[1]))
+                    .sum();
+                let interval: f32 = array.iter().sum();
+                let count = length * (array.len() / 2) as f32 / interval;
+                if count.is_finite() {
+                    count.min(MAX_DASHES) as u64
+                } else {
+                    0
+                }
+            }
+            None => 0,
+        };
+        self.charge(DASH_WORK * dashes, || "the dashes of the strokes".into())?;
         for paint in paints.into_iter().flatten() {
             let tile = match paint {
                 usvg::Paint::Pattern(p) => self.pattern(p, ctx, ts)?,

@@ -572,6 +572,72 @@ fn resvg_pattern_tiles_are_bounded() {
 }
 
 // ---------------------------------------------------------------------------------------
+// Expansion and work.
+
+/// A chain of `n` patterns, each painting its square with the next.
+fn pattern_chain(n: usize) -> String {
+    let mut defs = String::new();
+    for i in 0..n {
+        let paint = if i + 1 < n {
+            format!("url(#p{})", i + 1)
+        } else {
+            "black".into()
+        };
+        defs.push_str(&format!(
+            r#"<pattern id="p{i}" patternUnits="userSpaceOnUse" width="8" height="8"><rect width="4" height="4" fill="{paint}"/></pattern>"#
+        ));
+    }
+    svg(
+        64,
+        64,
+        &format!(r#"<defs>{defs}</defs><rect width="64" height="64" fill="url(#p0)"/>"#),
+    )
+}
+
+#[test]
+fn resvg_reference_chains_and_work_are_bounded() {
+    let d = run::scratch("hostile-reference", "expansion");
+    // Each level is a recursion in usvg and resvg: 10⁴ levels overflowed the stack.
+    for n in [600, 10_000] {
+        let what = format!("{n} chained patterns");
+        assert_refused(
+            &resvg(&d, &pattern_chain(n), &what),
+            "nested more than",
+            &what,
+        );
+    }
+    let o = resvg(&d, &pattern_chain(50), "50 chained patterns");
+    assert!(pixel(&o, 1, 1, "50 chained patterns")[3] > 0.99);
+    assert!(pixel(&o, 6, 6, "50 chained patterns")[3] < 0.01);
+    // Thousands of uses of a path cut into 5 · 10⁴ dashes each.
+    let d_attr: String = (1..200)
+        .map(|i| format!(" L{} {}", (i * 37) % 1000, (i * 91) % 1000))
+        .collect();
+    let uses = r##"<use href="#p"/>"##.repeat(12_000);
+    let doc = svg(
+        64,
+        64,
+        &format!(
+            r#"<defs><path id="p" d="M0 0{d_attr}" fill="none" stroke="black" stroke-dasharray="0.4"/></defs>{uses}"#
+        ),
+    );
+    assert_refused(
+        &resvg(&d, &doc, "12000 dashed paths"),
+        "dashes",
+        "12000 dashed paths",
+    );
+    // Many full-canvas paths at 8192²: the area alone is over the work limit.
+    let rects = r#"<rect width="64" height="64" fill-opacity="0.5"/>"#.repeat(300);
+    let o = render(
+        &d,
+        &svg(64, 64, &rects),
+        &["--method", "resvg", "--width", "8192"],
+        "300 paths at 8192²",
+    );
+    assert_refused(&o, "area of the paths", "300 paths at 8192²");
+}
+
+// ---------------------------------------------------------------------------------------
 // Group layers.
 
 /// `n` groups with `opacity` nested inside one another on a `side`² canvas, group `i`

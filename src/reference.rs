@@ -435,6 +435,7 @@ fn draw_group(
         match *c {
             Command::PushLayer => {
                 let r = layers[i];
+                // No larger than the canvas, which tiny-skia did allocate.
                 let layer = if r.is_empty() {
                     None
                 } else {

@@ -18,9 +18,9 @@ use tiny_skia as sk;
 mod resvg_bounds;
 #[cfg(feature = "svg")]
 pub use resvg_bounds::{
-    ATTRIBUTE_BYTES_PER_ELEMENT, MAX_BLUR_STD_DEV, MAX_EMBEDDED_IMAGE_BYTES, MAX_EXPANDED_ELEMENTS,
-    MAX_EXPANSION_DEPTH, MAX_EXPANSION_EDGES, MAX_IMAGE_PIXELS, MAX_MASK_DEPTH,
-    MAX_NESTED_SVG_DEPTH, MAX_PATTERN_TILE_PIXELS, MAX_WORK,
+    ATTRIBUTE_BYTES_PER_ELEMENT, MAX_BLUR_STD_DEV, MAX_EMBEDDED_EXPANSION_DEPTH,
+    MAX_EMBEDDED_IMAGE_BYTES, MAX_EXPANDED_ELEMENTS, MAX_EXPANSION_DEPTH, MAX_EXPANSION_EDGES,
+    MAX_IMAGE_PIXELS, MAX_MASK_DEPTH, MAX_NESTED_SVG_DEPTH, MAX_PATTERN_TILE_PIXELS, MAX_WORK,
 };
 
 /// A tiny-skia premultiplied RGBA8 pixmap as an [`Image`].
@@ -508,7 +508,7 @@ pub fn render_resvg_with(
     let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         let doc = roxmltree::Document::parse_with_options(svg_text, resvg_bounds::xml_options())
             .map_err(|e| e.to_string())?;
-        resvg_bounds::check_expansion(&doc)?;
+        resvg_bounds::check_expansion(&doc, resvg_bounds::MAX_EXPANSION_DEPTH)?;
         usvg::Tree::from_xmltree(&doc, &resolver.options()).map_err(|e| e.to_string())
     }));
     let tree = match parsed {

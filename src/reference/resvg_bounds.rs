@@ -5,9 +5,10 @@
 //! 1. **Reading.** usvg's `<image>` resolver is replaced: string hrefs (paths, `file:` URLs,
 //!    anything that is not a `data:` URL) resolve to nothing, so no file is opened, stat'ed or
 //!    read; `data:` URLs are accepted up to [`MAX_EMBEDDED_IMAGE_BYTES`] decoded, nested SVG
-//!    documents up to [`MAX_NESTED_SVG_DEPTH`] deep (each checked as in 2). No resources
-//!    directory is set and no font is loaded: this build has no usvg `text` feature, so
-//!    there is no font database at all and text is not drawn.
+//!    documents up to [`MAX_NESTED_SVG_DEPTH`] deep (each checked as in 2, with its share
+//!    [`MAX_EMBEDDED_EXPANSION_DEPTH`] of the nesting depth). No resources directory is set
+//!    and no font is loaded: this build has no usvg `text` feature, so there is no font
+//!    database at all and text is not drawn.
 //! 2. **Expansion.** usvg converts a mask, clip path, filter or pattern once for each element
 //!    that references it when its units are `objectBoundingBox` (the default), and copies
 //!    `<use>` targets, so masks whose content references the next mask twice grow
@@ -77,6 +78,10 @@ pub const ATTRIBUTE_BYTES_PER_ELEMENT: u64 = 128;
 /// How deep elements and the references between them may nest once expanded: usvg and
 /// resvg recurse for each level, on the caller's stack.
 pub const MAX_EXPANSION_DEPTH: usize = 1024;
+
+/// [`MAX_EXPANSION_DEPTH`] for an SVG image embedded in a document: resvg renders it
+/// inside the document's recursion, so the stack holds both.
+pub const MAX_EMBEDDED_EXPANSION_DEPTH: usize = MAX_EXPANSION_DEPTH / MAX_NESTED_SVG_DEPTH;
 
 /// References [`check_expansion`] follows at most: elements times style sheet references.
 pub const MAX_EXPANSION_EDGES: u64 = 1 << 24;
@@ -196,7 +201,7 @@ impl Resolver {
             let checked = std::str::from_utf8(data)
                 .ok()
                 .and_then(|text| roxmltree::Document::parse_with_options(text, xml_options()).ok())
-                .map(|doc| check_expansion(&doc));
+                .map(|doc| check_expansion(&doc, MAX_EMBEDDED_EXPANSION_DEPTH));
             match checked {
                 Some(Err(why)) => {
                     self.refuse(format!("an embedded SVG image: {why}"));
@@ -259,7 +264,8 @@ const RESOURCES: &[&str] = &[
 ];
 
 /// Refuse a document whose expansion is over [`MAX_EXPANDED_ELEMENTS`] or nested deeper
-/// than [`MAX_EXPANSION_DEPTH`]: the size and depth of the tree usvg builds when each
+/// than `max_depth` ([`MAX_EXPANSION_DEPTH`] for a document, [`MAX_EMBEDDED_EXPANSION_DEPTH`]
+/// for an SVG image inside one): the size and depth of the tree usvg builds when each
 /// reference (`url(#id)` in any attribute, `href="#id"`) is replaced by a copy of what it
 /// names. An element counts one, plus one for each [`ATTRIBUTE_BYTES_PER_ELEMENT`] bytes of
 /// its attribute values (path data is parsed for each copy).
@@ -269,7 +275,7 @@ const RESOURCES: &[&str] = &[
 /// recursive references). References in `<style>` sheets are charged to every element, as
 /// if each selector matched everything; the edges walked are capped at
 /// [`MAX_EXPANSION_EDGES`] so that this stays linear too.
-pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> {
+pub(super) fn check_expansion(doc: &roxmltree::Document, max_depth: usize) -> Result<(), Refusal> {
     use roxmltree::NodeId;
     let ids: std::collections::HashMap<&str, NodeId> = doc
         .descendants()
@@ -382,9 +388,9 @@ pub(super) fn check_expansion(doc: &roxmltree::Document) -> Result<(), Refusal> 
                     continue;
                 };
                 // usvg and resvg recurse once for each level of the expanded tree.
-                if stack.len() >= MAX_EXPANSION_DEPTH {
+                if stack.len() >= max_depth {
                     return Err(format!(
-                        "elements and references nested more than {MAX_EXPANSION_DEPTH} deep"
+                        "elements and references nested more than {max_depth} deep"
                     ));
                 }
                 state[next.get_usize()] = State::Open;

@@ -272,6 +272,18 @@ fn resvg_embedded_images_over_the_limits_are_refused() {
     }
     let o = resvg(&d, &doc, "deeply nested images");
     assert_refused(&o, "embedded more than", "deeply nested images");
+    // An embedded document gets its share of the nesting depth (resvg renders it inside
+    // the outer document's recursion).
+    let body = format!(
+        r#"{SQUARE}<image href="data:image/svg+xml;base64,{}" width="64" height="64"/>"#,
+        base64(pattern_chain(100).as_bytes())
+    );
+    let o = resvg(&d, &svg(64, 64, &body), "deep embedded document");
+    assert_refused(
+        &o,
+        "an embedded SVG image: elements and references nested",
+        "deep embedded document",
+    );
     // A PNG whose header claims 10⁵ × 10⁵ pixels.
     let body = format!(
         r#"{SQUARE}<image href="data:image/png;base64,{}"/>"#,

@@ -272,6 +272,18 @@ fn resvg_embedded_images_over_the_limits_are_refused() {
     }
     let o = resvg(&d, &doc, "deeply nested images");
     assert_refused(&o, "embedded more than", "deeply nested images");
+    // An embedded document gets its share of the nesting depth (resvg renders it inside
+    // the outer document's recursion).
+    let body = format!(
+        r#"{SQUARE}<image href="data:image/svg+xml;base64,{}" width="64" height="64"/>"#,
+        base64(pattern_chain(100).as_bytes())
+    );
+    let o = resvg(&d, &svg(64, 64, &body), "deep embedded document");
+    assert_refused(
+        &o,
+        "an embedded SVG image: elements and references nested",
+        "deep embedded document",
+    );
     // A PNG whose header claims 10⁵ × 10⁵ pixels.
     let body = format!(
         r#"{SQUARE}<image href="data:image/png;base64,{}"/>"#,
@@ -569,6 +581,72 @@ fn resvg_pattern_tiles_are_bounded() {
     assert!(pixel(&o, 17, 9, "in a square")[3] > 0.99);
     assert!(pixel(&o, 6, 6, "between")[3] < 0.01);
     assert!(pixel(&o, 21, 22, "between")[3] < 0.01);
+}
+
+// ---------------------------------------------------------------------------------------
+// Expansion and work.
+
+/// A chain of `n` patterns, each painting its square with the next.
+fn pattern_chain(n: usize) -> String {
+    let mut defs = String::new();
+    for i in 0..n {
+        let paint = if i + 1 < n {
+            format!("url(#p{})", i + 1)
+        } else {
+            "black".into()
+        };
+        defs.push_str(&format!(
+            r#"<pattern id="p{i}" patternUnits="userSpaceOnUse" width="8" height="8"><rect width="4" height="4" fill="{paint}"/></pattern>"#
+        ));
+    }
+    svg(
+        64,
+        64,
+        &format!(r#"<defs>{defs}</defs><rect width="64" height="64" fill="url(#p0)"/>"#),
+    )
+}
+
+#[test]
+fn resvg_reference_chains_and_work_are_bounded() {
+    let d = run::scratch("hostile-reference", "expansion");
+    // Each level is a recursion in usvg and resvg: 10⁴ levels overflowed the stack.
+    for n in [600, 10_000] {
+        let what = format!("{n} chained patterns");
+        assert_refused(
+            &resvg(&d, &pattern_chain(n), &what),
+            "nested more than",
+            &what,
+        );
+    }
+    let o = resvg(&d, &pattern_chain(50), "50 chained patterns");
+    assert!(pixel(&o, 1, 1, "50 chained patterns")[3] > 0.99);
+    assert!(pixel(&o, 6, 6, "50 chained patterns")[3] < 0.01);
+    // Thousands of uses of a path cut into 5 · 10⁴ dashes each.
+    let d_attr: String = (1..200)
+        .map(|i| format!(" L{} {}", (i * 37) % 1000, (i * 91) % 1000))
+        .collect();
+    let uses = r##"<use href="#p"/>"##.repeat(12_000);
+    let doc = svg(
+        64,
+        64,
+        &format!(
+            r#"<defs><path id="p" d="M0 0{d_attr}" fill="none" stroke="black" stroke-dasharray="0.4"/></defs>{uses}"#
+        ),
+    );
+    assert_refused(
+        &resvg(&d, &doc, "12000 dashed paths"),
+        "dashes",
+        "12000 dashed paths",
+    );
+    // Many full-canvas paths at 8192²: the area alone is over the work limit.
+    let rects = r#"<rect width="64" height="64" fill-opacity="0.5"/>"#.repeat(300);
+    let o = render(
+        &d,
+        &svg(64, 64, &rects),
+        &["--method", "resvg", "--width", "8192"],
+        "300 paths at 8192²",
+    );
+    assert_refused(&o, "area of the paths", "300 paths at 8192²");
 }
 
 // ---------------------------------------------------------------------------------------

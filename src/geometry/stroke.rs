@@ -50,8 +50,13 @@ pub fn stroke_outline(
     let tolerance = tolerance.max(1e-9);
     let mut outlines = Vec::new();
     let pattern = &style.dashes[..];
-    let dashed = if pattern.len() > LONG_PATTERN {
-        // Validity is judged where the pattern is reached (see `window`).
+    let closing = closing_gap(style, tolerance);
+    // Windows per run for long patterns (work follows what is drawn) and for patterns whose
+    // caps close some gaps (closed gaps are merged, so overlapping dashes are not made one
+    // by one); validity is then judged where the pattern is reached (see `window`).
+    let windowed = pattern.len() > LONG_PATTERN
+        || (closing > 0.0 && pattern.iter().skip(1).step_by(2).any(|&g| g <= closing));
+    let dashed = if windowed {
         !pattern.is_empty()
     } else {
         !pattern.is_empty()
@@ -68,12 +73,13 @@ pub fn stroke_outline(
                 let rect = kurbo::Rect::new(lo.x, lo.y, hi.x, hi.y).inflate(reach, reach);
                 for run in super::dash::visible_runs(&bez, rect, tolerance) {
                     let phase = style.dash_offset + run.start;
-                    let dashed = if pattern.len() > LONG_PATTERN {
+                    let dashed = if windowed {
                         let length: f64 = run.path.segments().map(|s| s.arclen(tolerance)).sum();
                         // Arc lengths err by at most the accuracy per segment.
-                        let need = length * (1.0 + 1e-9)
-                            + tolerance * (run.path.elements().len() + 1) as f64;
-                        match window(pattern, phase, need) {
+                        let margin =
+                            1e-9 * length + tolerance * (run.path.elements().len() + 1) as f64;
+                        let run_end = (length - margin, length + margin);
+                        match window(pattern, phase, run_end, closing) {
                             Some((offset, used)) => stroke.clone().with_dashes(offset, used),
                             None => {
                                 solid = true;
@@ -142,13 +148,34 @@ fn even(pattern: &[f64]) -> impl Iterator<Item = f64> + '_ {
     pattern.iter().copied().cycle().take(times * pattern.len())
 }
 
-/// The part of `pattern` (odd counts repeated, as SVG does) that a run `need` long starting
-/// at arc length `phase` along the pattern uses: `(offset, entries)` to dash the run with,
-/// whose period ends far past the run so that it never repeats. Work and size follow the
-/// entries reached, plus one pass over the pattern when the phase wraps around it. `None`
-/// when a reached entry is negative or not finite, or the period is not positive: the stroke
-/// is then solid (as for an invalid pattern).
-fn window(pattern: &[f64], phase: f64, need: f64) -> Option<(f64, Vec<f64>)> {
+/// The longest gap between dashes that the caps of a pen of `style` close, to within
+/// `tolerance`, in the path's space: square caps close gaps up to the width exactly (on a
+/// straight stretch the two half-squares meet); round caps leave two slivers of area about
+/// g³/(3w) at the pen's edges in a gap g, under `tolerance` per unit of length while
+/// g² ≤ 3·w·tolerance; butt caps close nothing.
+fn closing_gap(style: &StrokeStyle, tolerance: f64) -> f64 {
+    match style.cap {
+        LineCap::Butt => 0.0,
+        LineCap::Square => style.width,
+        LineCap::Round => (3.0 * style.width * tolerance).sqrt().min(style.width),
+    }
+}
+
+/// The part of `pattern` (odd counts repeated, as SVG does) that a run uses, the run
+/// starting at arc length `phase` along the pattern and ending somewhere in `run_end`
+/// (`(at least, at most)` from its start): `(offset, entries)` to dash the run with, whose
+/// period ends far past the run so that it never repeats. Gaps up to `closing` are merged
+/// into the dashes around them, except where the run starts or may end (there the dashed
+/// stroke's own ends show). Work and size follow the entries reached, plus one pass over
+/// the pattern when the phase wraps around it. `None` when a reached entry is negative or
+/// not finite, or the period is not positive: the stroke is then solid (as for an invalid
+/// pattern).
+fn window(
+    pattern: &[f64],
+    phase: f64,
+    run_end: (f64, f64),
+    closing: f64,
+) -> Option<(f64, Vec<f64>)> {
     let n = pattern.len() * (1 + pattern.len() % 2);
     let entry = |i: usize| {
         let d = pattern[i % pattern.len()];
@@ -182,20 +209,34 @@ fn window(pattern: &[f64], phase: f64, need: f64) -> Option<(f64, Vec<f64>)> {
         before += pair;
         i += 2;
     }
+    let offset = phase - before;
+    // The run, measured from the start of the first pair.
+    let (start, end_lo, end_hi) = (offset, offset + run_end.0, offset + run_end.1);
     let mut used = Vec::new();
-    let (end, mut covered) = (phase + need, before);
+    let (mut at, mut dash) = (0.0, 0.0);
     let mut j = i;
-    while covered <= end {
+    while at <= end_hi {
         let (on, off) = (entry(j % n)?, entry((j + 1) % n)?);
-        used.extend([on, off]);
-        covered += on + off;
         j += 2;
-        if j - i >= n && covered - before <= 0.0 {
+        if j - i >= 2 * n && at <= 0.0 {
             return None;
         }
+        let gap = (at + on, at + on + off);
+        at += on + off;
+        dash += on;
+        let at_an_end = (gap.0 <= start && start < gap.1) || (gap.0 <= end_hi && end_lo <= gap.1);
+        if off <= closing && !at_an_end {
+            dash += off;
+        } else {
+            used.extend([dash, off]);
+            dash = 0.0;
+        }
     }
-    *used.last_mut()? += need + 1.0;
-    Some((phase - before, used))
+    if dash > 0.0 || used.is_empty() {
+        used.extend([dash, 0.0]);
+    }
+    *used.last_mut()? += run_end.1 + 1.0;
+    Some((offset, used))
 }
 
 /// SVG draws a cap on a subpath of zero length when caps are round (a disc) or square (an

@@ -13,8 +13,9 @@
 //!   most p·d(1−d) ≤ p/4 pixel (d the covered fraction), a quarter of the tolerance.
 //! - **Otherwise** the dashes are made at render time, and their count, bounded from the
 //!   stroke's visible length (only what can reach the canvas is dashed, see
-//!   [`crate::geometry::stroke_outline`]), must fit the memory budget at [`DASH_BYTES`] each;
-//!   past it the document is refused with [`crate::Error::Budget`].
+//!   [`crate::geometry::stroke_outline`]; gaps the caps close are merged there, and so not
+//!   counted for square caps), must fit the memory budget at [`dash_bytes`] each; past it
+//!   the document is refused with [`crate::Error::Budget`].
 
 use crate::budget::{bytes_of, Budget, Held};
 use crate::geometry::{visible_length, Path, DEFAULT_TOLERANCE};
@@ -26,9 +27,17 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 /// Bytes the render holds per dash while it outlines a stroke: the stroker's outline, its
-/// copy in device space and the edges it becomes (measured: about 0.6 KiB for butt caps;
-/// round caps take more).
-pub(crate) const DASH_BYTES: u64 = 1024;
+/// copy in device space and the edges it becomes. Measured for a 2 px pen at the default
+/// tolerance (peak resident memory over 43,000 dashes): 1.15 KiB with butt caps, 1.8 KiB
+/// with square caps, 8.8 KiB with round caps (each cap is flattened into dozens of edges).
+/// The render charges what it really makes; this is the reader's early estimate.
+pub(crate) fn dash_bytes(cap: LineCap) -> u64 {
+    match cap {
+        LineCap::Butt => 1536,
+        LineCap::Square => 2048,
+        LineCap::Round => 10240,
+    }
+}
 
 /// What a dashed stroke is drawn as.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,12 +109,15 @@ impl PatternFacts {
     }
 
     /// At most how many dashes the pattern makes along `runs` stretches of total arc
-    /// length `length` (the phase carried across them): the smaller of two bounds — whole
-    /// periods plus two per run, times the dashes in a period; and the length over the
-    /// shortest dash-and-gap pair plus two per run (dashes start at least that far apart).
-    fn dash_count(&self, length: f64, runs: usize) -> f64 {
+    /// length `length` (the phase carried across them), when gaps up to `closed` are merged
+    /// into the dashes around them (except at the ends of a run): the smaller of two bounds
+    /// — whole periods plus two per run, times the gaps left open in a period, plus two per
+    /// run; and the length over the shortest dash-and-gap pair plus two per run (dashes
+    /// start at least that far apart).
+    fn dash_count(&self, length: f64, runs: usize, closed: f64) -> f64 {
         let ends = 2.0 * runs as f64;
-        let by_period = (length / self.period + ends) * self.dashes_per_period;
+        let open = (self.gaps.len() - self.gaps.partition_point(|&g| g <= closed)) as f64;
+        let by_period = (length / self.period + ends) * open.min(self.dashes_per_period) + ends;
         let by_pair = if self.shortest_pair > 0.0 {
             length / self.shortest_pair + ends
         } else {
@@ -169,10 +181,18 @@ pub(crate) fn plan(
     let reach = 0.5 * stroke.width * stroke.miter_limit.max(std::f64::consts::SQRT_2);
     let grow = DVec2::splat(reach + period);
     let (length, runs) = visible_length(path, (lo - grow, hi + grow), 0.1 * period);
-    let dashes = facts.dash_count(length, runs);
+    // Square caps close gaps up to the width whatever the tolerance (see
+    // `geometry::stroke_outline`); round caps' closing depends on the render's tolerance,
+    // so none is assumed.
+    let closed = if stroke.cap == LineCap::Square {
+        stroke.width
+    } else {
+        0.0
+    };
+    let dashes = facts.dash_count(length, runs, closed);
     let _check = budget.hold(
         &format!("the {dashes:.0} dashes of a <{name}> stroke"),
-        (dashes * DASH_BYTES as f64).min(u64::MAX as f64) as u64,
+        (dashes * dash_bytes(stroke.cap) as f64).min(u64::MAX as f64) as u64,
     )?;
     Ok(Dashing::Dashed)
 }

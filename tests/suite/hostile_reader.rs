@@ -724,3 +724,40 @@ fn entities_nested_past_the_parsers_depth_are_refused_cleanly() {
         .refused("entity depth")
         .starts_with("error: invalid SVG: malformed XML"));
 }
+
+#[test]
+fn dashes_whose_caps_close_the_gaps_are_merged() {
+    // 2·10⁴ dashes of 2·10⁻³ px whose 2 px caps overlap 500 deep: made one by one they took
+    // minutes (round caps); merged, the square-capped stroke is the solid line exactly and
+    // the round-capped one within the flattening tolerance (slivers of g³/(3w) per gap).
+    for (cap, tol) in [("square", 1e-6), ("round", 1e-3)] {
+        let line = format!(
+            "<line x1='10' y1='5' x2='90.001' y2='5' stroke='black' stroke-width='2' \
+             stroke-linecap='{cap}'"
+        );
+        let solid = alpha_of("merged-solid", 100, 10, &format!("{line}/>"));
+        let dashed = alpha_of(
+            "merged-dashed",
+            100,
+            10,
+            &format!("{line} stroke-dasharray='2e-3'/>"),
+        );
+        assert_fraction(&dashed, &solid, 1.0, tol, cap);
+    }
+    // Only the gaps the caps close are merged: with square caps of 1 px, `3 .5 3 4` draws
+    // what `6.5 4` draws.
+    let line = "<line x1='0.3' y1='5.5' x2='99.6' y2='5.5' stroke='black' stroke-linecap='square'";
+    let merged = alpha_of(
+        "merged-partly",
+        100,
+        10,
+        &format!("{line} stroke-dasharray='3 .5 3 4'/>"),
+    );
+    let single = alpha_of(
+        "merged-single",
+        100,
+        10,
+        &format!("{line} stroke-dasharray='6.5 4'/>"),
+    );
+    assert_fraction(&merged, &single, 1.0, 1e-6, "partly merged");
+}

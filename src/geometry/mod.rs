@@ -9,4 +9,4 @@ mod stroke;
 pub use dash::visible_length;
 pub use flatten::{flatten, DEFAULT_TOLERANCE};
 pub use path::{Path, PathEl};
-pub use stroke::stroke_outline;
+pub use stroke::{closing_gap, stroke_outline};

@@ -153,7 +153,7 @@ fn even(pattern: &[f64]) -> impl Iterator<Item = f64> + '_ {
 /// straight stretch the two half-squares meet); round caps leave two slivers of area about
 /// g³/(3w) at the pen's edges in a gap g, under `tolerance` per unit of length while
 /// g² ≤ 3·w·tolerance; butt caps close nothing.
-fn closing_gap(style: &StrokeStyle, tolerance: f64) -> f64 {
+pub fn closing_gap(style: &StrokeStyle, tolerance: f64) -> f64 {
     match style.cap {
         LineCap::Butt => 0.0,
         LineCap::Square => style.width,

@@ -95,9 +95,10 @@ pub(crate) fn parse_declarations<'a>(text: &'a str, out: &mut Vec<Decl<'a>>) {
 }
 
 /// Selector checks plus declarations handed out, over a whole document, at most: about a
-/// second of work. An ordinary document needs a few per element; this refuses sheets whose
-/// rules all match every element of a large document (rules × elements).
-pub(crate) const MAX_CASCADE_WORK: u64 = 1 << 25;
+/// second of work (some 16 million; 80 ns each at worst, when every rule matches). An
+/// ordinary document needs a few per element; this refuses sheets whose rules all match
+/// every element of a large document (rules × elements).
+pub(crate) const MAX_CASCADE_WORK: u64 = 1 << 24;
 
 /// Every declaration that applies to `node`, lowest priority first: presentation attributes,
 /// style sheet rules by specificity, the `style` attribute, then `!important` ones. The
@@ -118,7 +119,7 @@ pub(crate) fn declarations<'a, 'b>(
         "the style declarations of one element",
         2 * bytes_of::<Decl>(bound),
     )?;
-    let mut decls: Vec<Decl<'a>> = Vec::with_capacity(bound);
+    let mut decls: Vec<Decl<'a>> = Vec::with_capacity(attributes + from_sheet);
     for a in node.attributes() {
         if a.namespace().is_none() && PROPERTIES.contains(&a.name()) {
             decls.push((Cow::Borrowed(a.name()), Cow::Borrowed(a.value()), false));
@@ -369,9 +370,12 @@ impl Sheet {
                 Key::Tag(n) => self.by_tag.get(n),
                 Key::Universal => Some(&self.universal),
             };
-            for &r in rules.into_iter().flatten() {
+            let rules = rules.map_or(&[][..], Vec::as_slice);
+            // Refused before the work, not after.
+            self.spend(rules.len() as u64)?;
+            for &r in rules {
                 let rule = &self.rules[r as usize];
-                self.spend(1 + rule.selector.classes.len() as u64)?;
+                self.spend(rule.selector.classes.len() as u64)?;
                 if rule.selector.matches(tag, id, &classes) {
                     hits.push((rule.block, rule.selector.specificity()));
                 }

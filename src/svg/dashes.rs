@@ -18,7 +18,7 @@
 //!   the document is refused with [`crate::Error::Budget`].
 
 use crate::budget::{bytes_of, Budget, Held};
-use crate::geometry::{visible_length, Path, DEFAULT_TOLERANCE};
+use crate::geometry::{closing_gap, visible_length, Path, DEFAULT_TOLERANCE};
 use crate::render::{canvas_in_user_space, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
 use crate::scene::{LineCap, StrokeStyle};
 use crate::Result;
@@ -168,8 +168,9 @@ pub(crate) fn plan(
     budget: &Budget,
 ) -> Result<Dashing> {
     let period = facts.period;
-    let device_period = period * largest_scale(transform) * largest_zoom(canvas);
-    if device_period <= DEFAULT_TOLERANCE {
+    // Device pixels per user unit, at most.
+    let scale = largest_scale(transform) * largest_zoom(canvas);
+    if period * scale <= DEFAULT_TOLERANCE {
         let fraction = facts.mean_coverage(stroke.width, stroke.cap);
         return Ok(Dashing::MeanCoverage(fraction as f32));
     }
@@ -181,14 +182,10 @@ pub(crate) fn plan(
     let reach = 0.5 * stroke.width * stroke.miter_limit.max(std::f64::consts::SQRT_2);
     let grow = DVec2::splat(reach + period);
     let (length, runs) = visible_length(path, (lo - grow, hi + grow), 0.1 * period);
-    // Square caps close gaps up to the width whatever the tolerance (see
-    // `geometry::stroke_outline`); round caps' closing depends on the render's tolerance,
-    // so none is assumed.
-    let closed = if stroke.cap == LineCap::Square {
-        stroke.width
-    } else {
-        0.0
-    };
+    // The gaps the stroker will merge: as it does at the default tolerance (half of it, in
+    // user units, as the render asks for strokes) at the largest output. A finer
+    // `--tolerance` merges fewer gaps of round caps than counted here.
+    let closed = closing_gap(stroke, 0.5 * DEFAULT_TOLERANCE / scale);
     let dashes = facts.dash_count(length, runs, closed);
     let _check = budget.hold(
         &format!("the {dashes:.0} dashes of a <{name}> stroke"),

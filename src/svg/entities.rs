@@ -200,11 +200,13 @@ fn internal_subset(text: &str) -> Option<(HashMap<&str, &str>, &str)> {
     }
 }
 
+/// An internal entity's name and literal value.
+type Entity<'t> = (&'t str, &'t str);
+
 /// One `<!ENTITY` declaration after its keyword: `(name, literal value)` for an internal
 /// entity (general or parameter: the parser keeps both under their names), `None` for an
 /// external one (not loaded), and the text after the declaration.
-#[allow(clippy::type_complexity)]
-fn entity_declaration(s: &str) -> Option<(Option<(&str, &str)>, &str)> {
+fn entity_declaration(s: &str) -> Option<(Option<Entity<'_>>, &str)> {
     let mut s = s.trim_start();
     if let Some(rest) = s.strip_prefix('%') {
         s = rest.trim_start();

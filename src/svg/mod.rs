@@ -88,13 +88,11 @@ pub fn parse_with(text: &str, budget: &Budget) -> Result<Document> {
     let doc = roxmltree::Document::parse_with_options(text, opts).map_err(|e| match e {
         roxmltree::Error::NodesLimitReached => {
             // What the refused tree needs, at least: one more node than the limit.
-            budget
-                .charge(
-                    "the XML tree",
-                    (nodes_limit as u64 + 1).saturating_mul(XML_NODE_BYTES),
-                )
-                .err()
-                .unwrap_or_else(|| Error::Svg(format!("malformed XML: {e}")))
+            let needs = (nodes_limit as u64 + 1).saturating_mul(XML_NODE_BYTES);
+            match budget.hold("the XML tree", needs) {
+                Err(over) => over,
+                Ok(_) => Error::Svg(format!("malformed XML: {e}")),
+            }
         }
         e => Error::Svg(format!("malformed XML: {e}")),
     })?;

@@ -9,6 +9,9 @@ use super::units::{
 use crate::budget::{bytes_of, Budget};
 use crate::scene::{Color, FillRule, LineCap, LineJoin};
 use crate::Result;
+use std::borrow::Cow;
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::sync::Arc;
 use svgtypes::{PaintOrder, PaintOrderKind};
 
@@ -106,6 +109,49 @@ fn opacity(name: &str, value: &str, parent: f32) -> Result<Option<f32>> {
     Ok(parse_fraction(name, value)?.map(|v| v.clamp(0.0, 1.0) as f32))
 }
 
+/// What computing styles shares across elements: the budget, and the dash arrays already
+/// read, so that one `stroke-dasharray` rule or attribute applying to many elements makes one
+/// shared array.
+pub(crate) struct StyleCache<'b> {
+    pub budget: &'b Budget,
+    /// By the address and length of the text they were read from (text that outlives the
+    /// reader: attributes and style sheet declarations) and the units they resolved with.
+    dash_arrays: RefCell<HashMap<DashText, Option<Arc<[f64]>>>>,
+}
+
+/// A dash array's text (address, length) and units (font size, viewport, root; f64 bits).
+type DashText = (usize, usize, [u64; 5]);
+
+impl<'b> StyleCache<'b> {
+    pub fn new(budget: &'b Budget) -> Self {
+        StyleCache {
+            budget,
+            dash_arrays: RefCell::default(),
+        }
+    }
+
+    /// [`dash_array`] of `value`, read once per text and units when `stable` (the text
+    /// lives as long as the reader, so its address names it).
+    fn dash_array(&self, value: &str, stable: bool, u: &Units) -> Result<Option<Arc<[f64]>>> {
+        if !stable {
+            return dash_array(value, u, self.budget);
+        }
+        let units = [u.font_size, u.viewport.x, u.viewport.y, u.root.x, u.root.y];
+        let key = (
+            value.as_ptr() as usize,
+            value.len(),
+            units.map(f64::to_bits),
+        );
+        if let Some(d) = self.dash_arrays.borrow().get(&key) {
+            return Ok(d.clone());
+        }
+        self.budget.charge("the dash array table", 64)?;
+        let d = dash_array(value, u, self.budget)?;
+        self.dash_arrays.borrow_mut().insert(key, d.clone());
+        Ok(d)
+    }
+}
+
 /// A `stroke-dasharray` value: `Some(empty)` for solid, `None` when invalid (ignored). The
 /// list is charged to `budget` before it is made: transiently at most one 16-byte length per
 /// two bytes of text while parsing, and 8 bytes per entry (twice that for an odd count,
@@ -150,7 +196,7 @@ pub(crate) fn compute<'t>(
     parent: &Computed,
     units: &Units,
     tag_of: &dyn Fn(&str) -> Option<&'t str>,
-    budget: &Budget,
+    cache: &StyleCache,
 ) -> Result<Computed> {
     let mut c = Computed {
         opacity: 1.0,
@@ -180,8 +226,8 @@ pub(crate) fn compute<'t>(
         font_size: c.font_size,
         ..*units
     };
-    for (name, value, _) in decls {
-        let value = value.trim();
+    for (name, text, _) in decls {
+        let value = text.trim();
         let inherit = value == "inherit";
         match name.as_ref() {
             "fill" => {
@@ -247,7 +293,9 @@ pub(crate) fn compute<'t>(
             "stroke-dasharray" => {
                 if inherit {
                     c.dashes = parent.dashes.clone();
-                } else if let Some(d) = dash_array(value, &u, budget)? {
+                } else if let Some(d) =
+                    cache.dash_array(value, matches!(text, Cow::Borrowed(_)), &u)?
+                {
                     c.dashes = d;
                 }
             }

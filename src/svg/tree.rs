@@ -2,7 +2,7 @@
 
 use super::css::{declarations, Sheet};
 use super::dashes::Patterns;
-use super::style::{self, compute, Computed};
+use super::style::{self, compute, Computed, StyleCache};
 use super::units::{
     parse_aspect, parse_transform, parse_view_box, view_box_transform, Axis, Length, Units,
 };
@@ -58,6 +58,7 @@ pub(super) struct Reader<'a, 'i> {
     pub canvas: DVec2,
     ids: HashMap<&'a str, XNode<'a, 'i>>,
     sheet: Sheet,
+    styles: StyleCache<'a>,
     /// What the reader's own tables (ids, style sheet) hold until it is done.
     tables: Held<'a>,
     unsupported: Vec<String>,
@@ -83,6 +84,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             canvas: DVec2::ZERO,
             ids: HashMap::new(),
             sheet: Sheet::default(),
+            styles: StyleCache::new(budget),
             tables: budget.hold("the reader's tables", 0)?,
             unsupported: Vec::new(),
             active: HashSet::new(),
@@ -120,7 +122,7 @@ impl<'a, 'i> Reader<'a, 'i> {
     pub fn style(&self, node: XNode, parent: &Ctx, units: &Units) -> Result<Computed> {
         let (decls, _held) = declarations(node, &self.sheet, self.budget)?;
         let tag_of = |id: &str| self.ids.get(id).map(|n| n.tag_name().name());
-        compute(&decls, &parent.style, units, &tag_of, self.budget)
+        compute(&decls, &parent.style, units, &tag_of, &self.styles)
     }
 
     pub fn finish(self, scene: Scene) -> Document {

@@ -761,3 +761,37 @@ fn dashes_whose_caps_close_the_gaps_are_merged() {
     );
     assert_fraction(&merged, &single, 1.0, 1e-6, "partly merged");
 }
+
+#[test]
+fn one_dash_array_rule_for_many_elements_is_read_once() {
+    // A style sheet rule with a 10⁵-entry array over 10,000 lines: one array, not 10,000
+    // (which would be 8 GB); and the same for a presentation attribute on each `use` of one
+    // line.
+    let dash = vec!["1"; 100_000].join(" ");
+    let lines = "<line x1='0' y1='1' x2='9' y2='1'/>".repeat(10_000);
+    let text = svg(
+        10,
+        10,
+        &format!("<style>line{{stroke:black;stroke-dasharray:{dash}}}</style>{lines}"),
+    );
+    let budget = Budget::new(DEFAULT_MAX_MEMORY);
+    let doc = parse_with(&text, &budget).unwrap();
+    let shapes = doc.scene.shapes();
+    assert_eq!(shapes.len(), 10_000);
+    let dashes = |i: usize| match &shapes[i].style {
+        Style::Stroke(s) => s.dashes.clone(),
+        _ => panic!("not a stroke"),
+    };
+    assert_eq!(dashes(0).len(), 100_000);
+    assert!((1..10_000).all(|i| std::sync::Arc::ptr_eq(&dashes(0), &dashes(i))));
+    assert!(budget.used() < 16 << 20, "{} charged", budget.used());
+    let o = render("css-dash-rule", &text, &[]);
+    // Rows 0 and 1 are half covered by each line where a dash is (even columns): 10,000 of
+    // them composite to 1.
+    assert_alpha(
+        &o,
+        |x, y| if y < 2 && x % 2 == 0 { 1.0 } else { 0.0 },
+        1e-6,
+        "dash rule",
+    );
+}

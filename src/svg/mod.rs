@@ -70,14 +70,18 @@ pub fn parse_with(text: &str, budget: &Budget) -> Result<Document> {
     if text.trim().is_empty() {
         return Err(Error::Svg("empty document".into()));
     }
-    // Entity expansion is counted and charged before roxmltree makes any of it.
+    // Entity expansion is counted and charged before roxmltree makes any of it: the pieces
+    // an expansion makes and the string they are merged into (or an attribute's buffer and
+    // its copy), plus the copies of text and attribute values that need normalising (line
+    // ends, character references), which are at most the document's own size.
     let expansion = entities::expansion(text);
     let _expanded = budget.hold(
         "expanded XML text",
         expansion
             .bytes
             .saturating_mul(2)
-            .saturating_add(expansion.references.saturating_mul(XML_PIECE_BYTES)),
+            .saturating_add(expansion.references.saturating_mul(XML_PIECE_BYTES))
+            .saturating_add(text.len() as u64),
     )?;
     let nodes_limit = (budget.remaining() / XML_NODE_BYTES).min(u32::MAX as u64) as u32;
     let opts = roxmltree::ParsingOptions {

@@ -8,14 +8,15 @@
 //! - **Finer than the tolerance**: when one period is at most [`DEFAULT_TOLERANCE`] device
 //!   pixels at the largest output the canvas limits allow (so for any `--width`/`--zoom`),
 //!   the stroke is drawn solid with its colour's alpha multiplied by the fraction of the
-//!   stroke the pattern covers ([`PatternFacts::mean_coverage`]). That is the box-filtered dashed stroke in
-//!   the limit of a fine pattern; for a straight stroke the difference in any pixel is at
-//!   most p·d(1−d) ≤ p/4 pixel (d the covered fraction), a quarter of the tolerance.
+//!   stroke the pattern covers ([`PatternFacts::mean_coverage`]). That is the box-filtered
+//!   dashed stroke in the limit of a fine pattern; for a straight stroke the coverage of any
+//!   pixel differs by at most p·d(1−d) ≤ p/4 (p in pixels, d the covered fraction): a
+//!   quarter of the tolerance. (Refusing instead would turn away a well-defined picture.)
 //! - **Otherwise** the dashes are made at render time, and their count, bounded from the
 //!   stroke's visible length (only what can reach the canvas is dashed, see
-//!   [`crate::geometry::stroke_outline`]; gaps the caps close are merged there, and so not
-//!   counted for square caps), must fit the memory budget at [`dash_bytes`] each; past it
-//!   the document is refused with [`crate::Error::Budget`].
+//!   [`crate::geometry::stroke_outline`]; gaps the caps close are merged there and not
+//!   counted), must fit the memory budget at [`dash_bytes`] each; past it the document is
+//!   refused with [`crate::Error::Budget`].
 
 use crate::budget::{bytes_of, Budget, Held};
 use crate::geometry::{closing_gap, visible_length, Path, DEFAULT_TOLERANCE};
@@ -30,7 +31,7 @@ use std::sync::Arc;
 /// copy in device space and the edges it becomes. Measured for a 2 px pen at the default
 /// tolerance (peak resident memory over 43,000 dashes): 1.15 KiB with butt caps, 1.8 KiB
 /// with square caps, 8.8 KiB with round caps (each cap is flattened into dozens of edges).
-/// The render charges what it really makes; this is the reader's early estimate.
+/// This is the reader's early estimate, made before the scene holds the stroke.
 pub(crate) fn dash_bytes(cap: LineCap) -> u64 {
     match cap {
         LineCap::Butt => 1536,

@@ -52,7 +52,7 @@ enum Action<'a, 'i> {
 
 pub(super) struct Reader<'a, 'i> {
     /// Where everything the document makes us allocate is charged first.
-    pub budget: &'a Budget,
+    budget: &'a Budget,
     /// The canvas in scene pixels (the root's size), which bounds what a stroke's dashes
     /// can show.
     pub canvas: DVec2,

@@ -795,3 +795,23 @@ fn one_dash_array_rule_for_many_elements_is_read_once() {
         "dash rule",
     );
 }
+
+#[test]
+fn entity_declarations_are_read_as_the_parser_reads_them() {
+    // A DTD with an external id, a comment holding a declaration, a processing instruction,
+    // an ATTLIST, a parameter entity and a second declaration of the same name (the first
+    // wins): the large entity is counted all the same. 100 references × 100 kB = 10 MB.
+    let big = "y".repeat(100_000);
+    let text = format!(
+        "<!DOCTYPE svg PUBLIC '-//W3C//DTD SVG 1.1//EN' \
+         'http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd' [ <!-- <!ENTITY big 'x'> --> \
+         <?pi data?> <!ATTLIST svg x CDATA #IMPLIED> <!ENTITY % p 'q'> \
+         <!ENTITY big '{big}'> <!ENTITY big 'small'> ]><svg \
+         xmlns='http://www.w3.org/2000/svg' width='10' height='10'><title>{}</title></svg>",
+        "&big;".repeat(100)
+    );
+    let refused = parse_with(&text, &Budget::new(8 << 20));
+    assert!(matches!(refused, Err(Error::Budget(_))), "{refused:?}");
+    let doc = parse_with(&text, &Budget::new(64 << 20)).unwrap();
+    assert!(doc.scene.shapes().is_empty());
+}

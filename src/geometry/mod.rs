@@ -15,5 +15,5 @@ pub use flatten::{flatten, DEFAULT_TOLERANCE};
 pub use path::{Path, PathEl};
 pub use primitive::{circle_of, rect_of, Primitive, PrimitiveKind};
 pub use segment::{x_at, y_at, ActiveSegments, Line, LineSink, Segment};
-pub use stroke::stroke_outline;
+pub use stroke::{closing_gap, stroke_outline};
 pub use style::{FillRule, LineCap, LineJoin, StrokeStyle, Style};

@@ -709,3 +709,94 @@ fn entities_nested_past_the_parsers_depth_are_refused_cleanly() {
         .refused("entity depth")
         .starts_with("error: invalid SVG: malformed XML"));
 }
+
+#[test]
+fn dashes_whose_caps_close_the_gaps_are_merged() {
+    // 2·10⁴ dashes of 2·10⁻³ px whose 2 px caps overlap 500 deep: made one by one they took
+    // minutes (round caps); merged, the square-capped stroke is the solid line exactly and
+    // the round-capped one within the flattening tolerance (slivers of g³/(3w) per gap).
+    for (cap, tol) in [("square", 1e-6), ("round", 1e-3)] {
+        let line = format!(
+            "<line x1='10' y1='5' x2='90.001' y2='5' stroke='black' stroke-width='2' \
+             stroke-linecap='{cap}'"
+        );
+        let solid = alpha_of("merged-solid", 100, 10, &format!("{line}/>"));
+        let dashed = alpha_of(
+            "merged-dashed",
+            100,
+            10,
+            &format!("{line} stroke-dasharray='2e-3'/>"),
+        );
+        assert_fraction(&dashed, &solid, 1.0, tol, cap);
+    }
+    // Only the gaps the caps close are merged: with square caps of 1 px, `3 .5 3 4` draws
+    // what `6.5 4` draws.
+    let line = "<line x1='0.3' y1='5.5' x2='99.6' y2='5.5' stroke='black' stroke-linecap='square'";
+    let merged = alpha_of(
+        "merged-partly",
+        100,
+        10,
+        &format!("{line} stroke-dasharray='3 .5 3 4'/>"),
+    );
+    let single = alpha_of(
+        "merged-single",
+        100,
+        10,
+        &format!("{line} stroke-dasharray='6.5 4'/>"),
+    );
+    assert_fraction(&merged, &single, 1.0, 1e-6, "partly merged");
+}
+
+#[test]
+fn one_dash_array_rule_for_many_elements_is_read_once() {
+    // A style sheet rule with a 10⁵-entry array over 10,000 lines: one array, not 10,000
+    // (which would be 8 GB); and the same for a presentation attribute on each `use` of one
+    // line.
+    let dash = vec!["1"; 100_000].join(" ");
+    let lines = "<line x1='0' y1='1' x2='9' y2='1'/>".repeat(10_000);
+    let text = svg(
+        10,
+        10,
+        &format!("<style>line{{stroke:black;stroke-dasharray:{dash}}}</style>{lines}"),
+    );
+    let budget = Budget::new(DEFAULT_MAX_MEMORY);
+    let doc = parse_with(&text, &budget).unwrap();
+    let shapes = doc.scene.shapes();
+    assert_eq!(shapes.len(), 10_000);
+    let dashes = |i: usize| match &shapes[i].style {
+        Style::Stroke(s) => s.dashes.clone(),
+        _ => panic!("not a stroke"),
+    };
+    assert_eq!(dashes(0).len(), 100_000);
+    assert!((1..10_000).all(|i| std::sync::Arc::ptr_eq(&dashes(0), &dashes(i))));
+    assert!(budget.used() < 16 << 20, "{} charged", budget.used());
+    let o = render("css-dash-rule", &text, &[]);
+    // Rows 0 and 1 are half covered by each line where a dash is (even columns): 10,000 of
+    // them composite to 1.
+    assert_alpha(
+        &o,
+        |x, y| if y < 2 && x % 2 == 0 { 1.0 } else { 0.0 },
+        1e-6,
+        "dash rule",
+    );
+}
+
+#[test]
+fn entity_declarations_are_read_as_the_parser_reads_them() {
+    // A DTD with an external id, a comment holding a declaration, a processing instruction,
+    // an ATTLIST, a parameter entity and a second declaration of the same name (the first
+    // wins): the large entity is counted all the same. 100 references × 100 kB = 10 MB.
+    let big = "y".repeat(100_000);
+    let text = format!(
+        "<!DOCTYPE svg PUBLIC '-//W3C//DTD SVG 1.1//EN' \
+         'http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd' [ <!-- <!ENTITY big 'x'> --> \
+         <?pi data?> <!ATTLIST svg x CDATA #IMPLIED> <!ENTITY % p 'q'> \
+         <!ENTITY big '{big}'> <!ENTITY big 'small'> ]><svg \
+         xmlns='http://www.w3.org/2000/svg' width='10' height='10'><title>{}</title></svg>",
+        "&big;".repeat(100)
+    );
+    let refused = parse_with(&text, &Budget::new(8 << 20));
+    assert!(matches!(refused, Err(Error::Budget(_))), "{refused:?}");
+    let doc = parse_with(&text, &Budget::new(64 << 20)).unwrap();
+    assert!(doc.scene.shapes().is_empty());
+}

@@ -7,6 +7,7 @@ mod support;
 mod cli;
 mod closed_forms;
 mod compositing;
+mod dense_pixel;
 mod determinism;
 mod exact_reference;
 mod fuzz_regressions;

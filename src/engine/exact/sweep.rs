@@ -441,3 +441,166 @@ impl Sweep {
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The area of the module documentation by brute force: slabs at every end point, jump
+    /// and crossing, and in each the active pieces sorted at mid-height, walked left to right
+    /// from the winding along the left side. O(n) slabs of O(n log n) each.
+    fn slabs(pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
+        let mut ys = vec![0.0, 1.0];
+        ys.extend(jumps.iter().map(|j| j.0));
+        for (i, a) in pieces.iter().enumerate() {
+            ys.extend([a.y0, a.y1]);
+            for b in &pieces[i + 1..] {
+                let (lo, hi) = (a.y0.max(b.y0), a.y1.min(b.y1));
+                if hi <= lo {
+                    continue;
+                }
+                let (f_lo, f_hi) = (a.x_at(lo) - b.x_at(lo), a.x_at(hi) - b.x_at(hi));
+                if f_lo * f_hi < 0.0 {
+                    ys.push(lo + (hi - lo) * f_lo / (f_lo - f_hi));
+                }
+            }
+        }
+        ys.sort_by(f64::total_cmp);
+        ys.dedup();
+        let mut area = 0.0;
+        for slab in ys.windows(2) {
+            let (h, mid) = (slab[1] - slab[0], 0.5 * (slab[0] + slab[1]));
+            let mut winding = k + jumps.iter().filter(|j| j.0 < mid).map(|j| j.1).sum::<i32>();
+            let mut xs: Vec<(f64, i32)> = pieces
+                .iter()
+                .filter(|p| p.y0 < mid && mid < p.y1)
+                .map(|p| (p.x_at(mid), p.dir))
+                .collect();
+            xs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            xs.push((1.0, 0));
+            let mut x_prev = 0.0;
+            for (x, dir) in xs {
+                if rule.inside(winding) {
+                    area += h * (x - x_prev);
+                }
+                winding += dir;
+                x_prev = x;
+            }
+        }
+        area
+    }
+
+    struct Rng(u64);
+
+    impl Rng {
+        fn f64(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        /// In [0, 1], on the 1/4 grid a third of the time (shared end points, collinear and
+        /// vertical pieces, pieces on the pixel's sides).
+        fn coordinate(&mut self, snap: bool) -> f64 {
+            let v = self.f64();
+            if snap {
+                (v * 4.0).round() / 4.0
+            } else {
+                v
+            }
+        }
+    }
+
+    fn segment(p: [f64; 2], q: [f64; 2]) -> Option<Segment> {
+        let s = |a: [f64; 2], b: [f64; 2], dir| Segment {
+            x0: a[0],
+            y0: a[1],
+            x1: b[0],
+            y1: b[1],
+            dir,
+        };
+        match p[1].total_cmp(&q[1]) {
+            Ordering::Less => Some(s(p, q, 1)),
+            Ordering::Greater => Some(s(q, p, -1)),
+            Ordering::Equal => None,
+        }
+    }
+
+    /// Random pieces (loose ones and chains, balanced or not), jumps and `k`: the sweep gives
+    /// the brute-force area up to f64 rounding, whatever the pieces.
+    #[test]
+    fn sweep_matches_brute_force_slabs() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let mut sweep = Sweep::default();
+        let mut worst: f64 = 0.0;
+        for case in 0..3000 {
+            let snap = case % 3 == 0;
+            let n = if case % 100 == 0 {
+                400
+            } else {
+                1 + (rng.f64() * 40.0) as usize
+            };
+            let mut points = vec![[rng.coordinate(snap), rng.coordinate(snap)]];
+            let mut pieces = Vec::new();
+            for _ in 0..n {
+                let q = [rng.coordinate(snap), rng.coordinate(snap)];
+                // Half the time a chain (pieces joined end to start), closed at the end.
+                let p = if case % 2 == 0 {
+                    *points.last().unwrap()
+                } else {
+                    [rng.coordinate(snap), rng.coordinate(snap)]
+                };
+                pieces.extend(segment(p, q));
+                points.push(q);
+            }
+            if case % 2 == 0 {
+                pieces.extend(segment(*points.last().unwrap(), points[0]));
+            }
+            let mut jumps: Vec<(f64, i32)> = (0..(rng.f64() * 4.0) as usize)
+                .map(|_| (rng.coordinate(snap), if rng.f64() < 0.5 { 1 } else { -1 }))
+                .collect();
+            jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let k = (rng.f64() * 5.0) as i32 - 2;
+            for rule in [FillRule::NonZero, FillRule::EvenOdd] {
+                let got = sweep.area(&pieces, &jumps, k, rule);
+                let want = slabs(&pieces, &jumps, k, rule);
+                let d = (got - want).abs();
+                assert!(
+                    d <= 1e-13 * (1.0 + n as f64 / 40.0),
+                    "case {case} {rule:?}: sweep {got}, slabs {want}\n{pieces:?}\n{jumps:?} k {k}"
+                );
+                worst = worst.max(d);
+            }
+        }
+        println!("sweep vs brute-force slabs: largest difference {worst:.3e}");
+    }
+
+    /// Many pieces through one point, and many copies of one piece.
+    #[test]
+    fn pieces_through_one_point_and_copies() {
+        let mut sweep = Sweep::default();
+        for m in [2, 3, 10, 101] {
+            let c = [0.4, 0.6];
+            let mut pieces = Vec::new();
+            for i in 0..m {
+                let t = std::f64::consts::PI * (i as f64 + 0.5) / m as f64;
+                let (dx, dy) = (0.35 * t.cos(), 0.35 * t.sin());
+                pieces.extend(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
+                // A copy in the same direction, and one the other way.
+                pieces.extend(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
+                pieces.extend(segment([c[0] + dx, c[1] + dy], [c[0] - dx, c[1] - dy]));
+            }
+            for rule in [FillRule::NonZero, FillRule::EvenOdd] {
+                for k in -1..=1 {
+                    let got = sweep.area(&pieces, &[], k, rule);
+                    let want = slabs(&pieces, &[], k, rule);
+                    assert!(
+                        (got - want).abs() <= 1e-13,
+                        "m {m} {rule:?} k {k}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}

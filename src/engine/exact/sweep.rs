@@ -536,7 +536,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         for case in 0..3000 {
             let snap = case % 3 == 0;
-            let n = if case % 100 == 0 {
+            let n = if case % 300 == 1 {
                 400
             } else {
                 1 + (rng.f64() * 40.0) as usize

@@ -308,7 +308,7 @@ fn fans_of_wedges_through_one_point_add_their_areas() {
     let worst = Max::default();
     for (c, m, w) in [
         ([0.5, 0.5], 300usize, 1usize),
-        ([0.318_309_886_183_790_7, 0.577_215_664_901_532_9], 500, 1),
+        ([0.313_717_9, 0.577_215_664_901_532_9], 500, 1),
         // The point on a pixel corner: four pixels share it.
         ([1.0, 1.0], 400, 2),
     ] {

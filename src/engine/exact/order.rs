@@ -1,15 +1,21 @@
 //! The sweep's left-to-right order of active pieces: a doubly linked list of *slots* for
 //! O(1) neighbours, mirrored by a treap (Seidel & Aragon 1996) over the same slots for the
-//! O(log n) search of where a new piece goes.
+//! O(log n) search of where a new piece goes. Each slot also holds a value of the caller's.
 //!
 //! The list holds slot [`HEAD`] first, always: the pixel's left side, which is in the list
-//! but not in the tree. The tree's in-order sequence is the list after `HEAD`. What a slot
-//! holds (which piece) is the caller's business; two neighbours exchange places by swapping
-//! what they hold, which leaves this structure as it is.
+//! but not in the tree. The tree's in-order sequence is the list after `HEAD`. Two neighbours
+//! exchange places by swapping what they hold, which leaves this structure as it is.
+//!
+//! The tree is built only when it is first searched (from the list, in one pass: the treap of
+//! a sequence is fixed by the priorities), and kept from then on: a sweep whose new pieces
+//! all go next to a known slot never pays for it.
 //!
 //! Expected cost (over the priorities, fixed pseudo-random numbers of the slot index, so runs
 //! are repeatable): O(log n) for [`OrderedList::locate`], O(1) rotations for
-//! [`OrderedList::insert_after`] and [`OrderedList::remove`], for any order of operations.
+//! [`OrderedList::insert_after`] and [`OrderedList::remove`], for any order of operations;
+//! O(n) once for building the tree.
+
+use std::ops::{Index, IndexMut};
 
 /// No slot: past the right end of the list, or an empty link.
 pub(super) const NIL: u32 = u32::MAX;
@@ -17,37 +23,53 @@ pub(super) const NIL: u32 = u32::MAX;
 pub(super) const HEAD: u32 = 0;
 
 #[derive(Clone, Copy, Debug)]
-struct Node {
+struct Node<T> {
     prev: u32,
     next: u32,
     parent: u32,
     left: u32,
     right: u32,
     priority: u32,
+    value: T,
 }
-
-const FREE: Node = Node {
-    prev: NIL,
-    next: NIL,
-    parent: NIL,
-    left: NIL,
-    right: NIL,
-    priority: 0,
-};
 
 /// See the module documentation.
-#[derive(Debug, Default)]
-pub(super) struct OrderedList {
-    nodes: Vec<Node>,
+#[derive(Debug)]
+pub(super) struct OrderedList<T> {
+    nodes: Vec<Node<T>>,
     root: u32,
+    /// Whether the tree mirrors the list (else it is built at the next search).
+    tree: bool,
 }
 
-impl OrderedList {
-    /// An empty list (only [`HEAD`]) with room for slots `1..slots`.
-    pub(super) fn reset(&mut self, slots: usize) {
+impl<T> Default for OrderedList<T> {
+    fn default() -> Self {
+        OrderedList {
+            nodes: Vec::new(),
+            root: NIL,
+            tree: false,
+        }
+    }
+}
+
+impl<T: Copy> OrderedList<T> {
+    /// An empty list (only [`HEAD`]) with room for slots `1..slots`, every slot holding `value`.
+    pub(super) fn reset(&mut self, slots: usize, value: T) {
         self.nodes.clear();
-        self.nodes.resize(slots.max(1), FREE);
+        self.nodes.resize(
+            slots.max(1),
+            Node {
+                prev: NIL,
+                next: NIL,
+                parent: NIL,
+                left: NIL,
+                right: NIL,
+                priority: 0,
+                value,
+            },
+        );
         self.root = NIL;
+        self.tree = false;
     }
 
     #[inline]
@@ -61,8 +83,10 @@ impl OrderedList {
     }
 
     /// The last slot `s` (in list order) with `is_left(s)`, or [`HEAD`] if there is none:
-    /// one descent of the tree, for an `is_left` that holds on a prefix of the list.
+    /// one descent of the tree, for an `is_left` that holds on a prefix of the list. Call
+    /// [`Self::build_tree`] first.
     pub(super) fn locate(&self, mut is_left: impl FnMut(u32) -> bool) -> u32 {
+        debug_assert!(self.tree);
         let (mut n, mut found) = (self.root, HEAD);
         while n != NIL {
             let node = &self.nodes[n as usize];
@@ -76,18 +100,54 @@ impl OrderedList {
         found
     }
 
+    /// Build the tree of the list as it is, if it is not there: along the list, each slot
+    /// takes as left child the last of the slots it outranks on the right spine (Cartesian
+    /// tree), so every slot is pushed and popped once.
+    pub(super) fn build_tree(&mut self) {
+        if self.tree {
+            return;
+        }
+        self.tree = true;
+        self.root = NIL;
+        let mut spine: Vec<u32> = Vec::new();
+        let mut s = self.next(HEAD);
+        while s != NIL {
+            let mut below = NIL;
+            while let Some(&top) = spine.last() {
+                if self.nodes[top as usize].priority >= self.nodes[s as usize].priority {
+                    break;
+                }
+                below = spine.pop().unwrap_or(NIL);
+            }
+            let parent = spine.last().copied().unwrap_or(NIL);
+            let node = &mut self.nodes[s as usize];
+            (node.left, node.right, node.parent) = (below, NIL, parent);
+            if below != NIL {
+                self.nodes[below as usize].parent = s;
+            }
+            if parent == NIL {
+                self.root = s;
+            } else {
+                self.nodes[parent as usize].right = s;
+            }
+            spine.push(s);
+            s = self.next(s);
+        }
+    }
+
     /// Put the unused slot `s` right after `pred` (which may be [`HEAD`]).
     pub(super) fn insert_after(&mut self, pred: u32, s: u32) {
         let succ = self.next(pred);
-        self.nodes[s as usize] = Node {
-            prev: pred,
-            next: succ,
-            priority: priority(s),
-            ..FREE
-        };
+        let node = &mut self.nodes[s as usize];
+        (node.prev, node.next) = (pred, succ);
+        (node.parent, node.left, node.right) = (NIL, NIL, NIL);
+        node.priority = priority(s);
         self.nodes[pred as usize].next = s;
         if succ != NIL {
             self.nodes[succ as usize].prev = s;
+        }
+        if !self.tree {
+            return;
         }
         // In the tree, `s` becomes a leaf right after `pred`: the right child of `pred`, or
         // else the left child of `succ` (then the leftmost node of `pred`'s right subtree, or
@@ -113,12 +173,16 @@ impl OrderedList {
         }
     }
 
-    /// Take slot `s` out of the list and the tree.
+    /// Take slot `s` out of the list and the tree (it keeps its value).
     pub(super) fn remove(&mut self, s: u32) {
         let Node { prev, next, .. } = self.nodes[s as usize];
         self.nodes[prev as usize].next = next;
         if next != NIL {
             self.nodes[next as usize].prev = prev;
+        }
+        (self.nodes[s as usize].prev, self.nodes[s as usize].next) = (NIL, NIL);
+        if !self.tree {
+            return;
         }
         // Rotate `s` down until it has at most one child, then splice it out.
         loop {
@@ -139,7 +203,8 @@ impl OrderedList {
             };
             self.rotate_up(up);
         }
-        self.nodes[s as usize] = FREE;
+        let node = &mut self.nodes[s as usize];
+        (node.parent, node.left, node.right) = (NIL, NIL, NIL);
     }
 
     /// Rotate `x` above its parent, keeping the in-order sequence.
@@ -178,6 +243,23 @@ impl OrderedList {
     }
 }
 
+/// The value slot `s` holds.
+impl<T> Index<u32> for OrderedList<T> {
+    type Output = T;
+
+    #[inline]
+    fn index(&self, s: u32) -> &T {
+        &self.nodes[s as usize].value
+    }
+}
+
+impl<T> IndexMut<u32> for OrderedList<T> {
+    #[inline]
+    fn index_mut(&mut self, s: u32) -> &mut T {
+        &mut self.nodes[s as usize].value
+    }
+}
+
 /// A fixed pseudo-random priority for slot `s` (a 32-bit integer hash).
 fn priority(s: u32) -> u32 {
     let mut h = s.wrapping_mul(0x9E37_79B9) ^ 0x85EB_CA6B;
@@ -193,7 +275,7 @@ mod tests {
     use super::*;
 
     /// The list read through `next`, and the tree's in-order sequence, which must agree.
-    fn check(list: &OrderedList) -> Vec<u32> {
+    fn check(list: &OrderedList<()>) -> Vec<u32> {
         let mut seq = Vec::new();
         let mut s = list.next(HEAD);
         while s != NIL {
@@ -226,24 +308,31 @@ mod tests {
 
     #[test]
     fn insert_locate_remove_against_a_vec() {
-        // Slots hold keys; the list is kept sorted by key, like the sweep's pieces by x.
+        // Slots hold keys; the list is kept sorted by key, like the sweep's pieces by x. The
+        // tree is built after the first 500 insertions (before, places come from the model).
         let n = 2000u32;
         let key = |s: u32| (s.wrapping_mul(7919) % 1009) as u64 * 4096 + s as u64;
         let mut list = OrderedList::default();
-        list.reset(n as usize + 1);
+        list.reset(n as usize + 1, ());
         let mut model: Vec<u32> = Vec::new();
         for s in 1..=n {
-            let pred = list.locate(|q| key(q) < key(s));
             let at = model.partition_point(|&q| key(q) < key(s));
-            assert_eq!(pred, if at == 0 { HEAD } else { model[at - 1] });
-            list.insert_after(pred, s);
+            let want = if at == 0 { HEAD } else { model[at - 1] };
+            if s > 500 {
+                list.build_tree();
+                assert_eq!(list.locate(|q| key(q) < key(s)), want);
+            }
+            list.insert_after(want, s);
             model.insert(at, s);
             if s % 3 == 0 {
                 let gone = model.remove((s as usize * 31) % model.len());
                 list.remove(gone);
             }
+            if s == 500 || s == n {
+                list.build_tree();
+                assert_eq!(check(&list), model);
+            }
         }
-        assert_eq!(check(&list), model);
         for gone in model.drain(..) {
             list.remove(gone);
         }

@@ -17,14 +17,19 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
         items.sort_by_key(|e| ordered_bits(e.0));
         return;
     }
+    // Sort the heights' bits in the order of `total_cmp` (a bijection), stored in place.
+    for e in items.iter_mut() {
+        e.0 = f64::from_bits(ordered_bits(e.0));
+    }
     scratch.clear();
     scratch.resize(items.len(), (0.0, 0));
     // The counts of every digit's values, in one pass.
     let mut counts = [[0u32; 1 << DIGIT]; PASSES];
-    let digit = |e: &(f64, u32), pass: usize| (ordered_bits(e.0) >> (pass * DIGIT)) as usize & MASK;
+    let digit = |bits: u64, pass: usize| (bits >> (pass * DIGIT)) as usize & MASK;
     for e in items.iter() {
+        let bits = e.0.to_bits();
         for (pass, c) in counts.iter_mut().enumerate() {
-            c[digit(e, pass)] += 1;
+            c[digit(bits, pass)] += 1;
         }
     }
     for (pass, c) in counts.iter_mut().enumerate() {
@@ -38,11 +43,14 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
             (*c, first) = (first, first + *c);
         }
         for e in items.iter() {
-            let d = digit(e, pass);
+            let d = digit(e.0.to_bits(), pass);
             scratch[c[d] as usize] = *e;
             c[d] += 1;
         }
         std::mem::swap(items, scratch);
+    }
+    for e in items.iter_mut() {
+        e.0 = from_ordered_bits(e.0.to_bits());
     }
 }
 
@@ -55,6 +63,12 @@ fn ordered_bits(v: f64) -> u64 {
     } else {
         b | 1 << 63
     }
+}
+
+/// The inverse of [`ordered_bits`].
+#[inline]
+fn from_ordered_bits(b: u64) -> f64 {
+    f64::from_bits(if b >> 63 == 1 { b & !(1 << 63) } else { !b })
 }
 
 #[cfg(test)]

@@ -96,6 +96,18 @@ impl Segment {
     }
 }
 
+/// Whether the active piece `old` is left of `new`, which starts at height `y`, just below
+/// `y`: by x at `y`, and where they start together, by x where the first of them ends.
+#[inline]
+fn left_of(old: &Segment, new: &Segment, y: f64) -> bool {
+    let (xo, xn) = (old.x_at(y), new.x0);
+    if xo != xn {
+        return xo < xn;
+    }
+    let e = old.y1.min(new.y1);
+    old.x_at(e) <= new.x_at(e)
+}
+
 /// A queued crossing: pieces `a` (left) and `b` (right) swap at height `y`. The queue is a
 /// max-heap, so the order is reversed: lowest `y` first.
 #[derive(Clone, Copy, Debug)]
@@ -144,9 +156,9 @@ struct Gap {
 /// Scratch buffers for [`Sweep::area`].
 #[derive(Debug, Default)]
 pub(super) struct Sweep {
-    list: OrderedList,
-    /// Per slot. Piece `p` enters in slot `p + 1`; slot 0 is the pixel's left side.
-    gaps: Vec<Gap>,
+    /// The active list; each slot holds a [`Gap`]. Piece `p` enters in slot `p + 1`; slot 0 is
+    /// the pixel's left side.
+    list: OrderedList<Gap>,
     /// Per piece: its slot while it is active, NIL before and after.
     slot: Vec<u32>,
     /// The pieces in the order they start, and `(y1, piece)` in the order they end.
@@ -194,19 +206,15 @@ impl Sweep {
     /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
     fn sweep(&mut self, pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
         let n = pieces.len();
-        self.list.reset(n + 1);
-        self.gaps.clear();
-        self.gaps.resize(
-            n + 1,
-            Gap {
-                piece: NIL,
-                since: 0.0,
-                winding: 0,
-                touched: 0,
-                derived: 0,
-            },
-        );
-        self.gaps[HEAD as usize].winding = k;
+        let free = Gap {
+            piece: NIL,
+            since: 0.0,
+            winding: 0,
+            touched: 0,
+            derived: 0,
+        };
+        self.list.reset(n + 1, free);
+        self.list[HEAD].winding = k;
         self.slot.clear();
         self.slot.resize(n, NIL);
         self.crossings.clear();
@@ -241,15 +249,15 @@ impl Sweep {
                 self.touch(self.list.prev(sa), y, pieces, rule);
                 self.touch(sa, y, pieces, rule);
                 self.touch(sb, y, pieces, rule);
-                self.gaps[sa as usize].piece = c.b;
-                self.gaps[sb as usize].piece = c.a;
+                self.list[sa].piece = c.b;
+                self.list[sb].piece = c.a;
                 self.slot[c.a as usize] = sb;
                 self.slot[c.b as usize] = sa;
             }
             // The winding along the left side steps.
             while let Some(&(_, step)) = jumps.get(next_jump).filter(|j| j.0 == y) {
                 self.touch(HEAD, y, pieces, rule);
-                self.gaps[HEAD as usize].winding += step;
+                self.list[HEAD].winding += step;
                 next_jump += 1;
             }
             // Pieces that end here leave; the gaps on both sides end.
@@ -263,7 +271,7 @@ impl Sweep {
                 self.touch(left_of_gone, y, pieces, rule);
                 self.touch(s, y, pieces, rule);
                 self.list.remove(s);
-                self.gaps[s as usize].piece = NIL;
+                self.list[s].piece = NIL;
                 self.slot[p as usize] = NIL;
                 next_end += 1;
             }
@@ -274,18 +282,19 @@ impl Sweep {
                 let p = next_start as u32;
                 // Where to look first: a piece mostly starts where another ends (the one
                 // before it in its chain), and takes its place; or next to the one that
-                // started before it (where two start together, or left to right).
+                // started before it (where two start together, or left to right); or first.
                 let last_left = if last == NIL {
                     NIL
                 } else {
                     self.list.prev(last)
                 };
-                let pred = self.place(p, [left_of_gone, last, last_left], y, pieces);
+                let hints = [left_of_gone, last, last_left, HEAD];
+                let pred = self.place(p, hints, y, pieces);
                 self.touch(pred, y, pieces, rule);
                 let s = p + 1;
                 self.list.insert_after(pred, s);
-                self.gaps[s as usize].piece = p;
-                self.gaps[s as usize].since = y;
+                self.list[s].piece = p;
+                self.list[s].since = y;
                 self.slot[p as usize] = s;
                 self.touch(s, y, pieces, rule);
                 last = s;
@@ -298,9 +307,9 @@ impl Sweep {
             for i in 0..self.touched.len() {
                 let s = self.touched[i];
                 let next = self.list.next(s);
-                let piece = self.gaps[s as usize].piece;
+                let piece = self.list[s].piece;
                 if piece != NIL && next != NIL {
-                    self.queue_crossing(piece, self.gaps[next as usize].piece, y, pieces);
+                    self.queue_crossing(piece, self.list[next].piece, y, pieces);
                 }
             }
         }
@@ -311,21 +320,11 @@ impl Sweep {
 
     /// The slot after which piece `p`, starting at height `y`, goes: the last active piece
     /// left of it (the head if none). The `hints` (slots, or NIL) are tried before searching.
-    fn place(&self, p: u32, hints: [u32; 3], y: f64, pieces: &[Segment]) -> u32 {
+    fn place(&mut self, p: u32, hints: [u32; 4], y: f64, pieces: &[Segment]) -> u32 {
         let new = &pieces[p as usize];
-        // Whether the piece in slot `s` is left of the new piece just below `y`: by x at `y`,
-        // and where they start together, by x where the first of them ends.
-        let is_left = |s: u32| {
-            let old = &pieces[self.gaps[s as usize].piece as usize];
-            let (xo, xn) = (old.x_at(y), new.x0);
-            if xo != xn {
-                return xo < xn;
-            }
-            let e = old.y1.min(new.y1);
-            old.x_at(e) <= new.x_at(e)
-        };
+        let is_left = |s: u32| left_of(&pieces[self.list[s].piece as usize], new, y);
         for h in hints {
-            let active = h == HEAD || (h != NIL && self.gaps[h as usize].piece != NIL);
+            let active = h == HEAD || (h != NIL && self.list[h].piece != NIL);
             if active && (h == HEAD || is_left(h)) {
                 let next = self.list.next(h);
                 if next == NIL || !is_left(next) {
@@ -333,6 +332,8 @@ impl Sweep {
                 }
             }
         }
+        self.list.build_tree();
+        let is_left = |s: u32| left_of(&pieces[self.list[s].piece as usize], new, y);
         self.list.locate(is_left)
     }
 
@@ -341,7 +342,7 @@ impl Sweep {
     #[inline]
     fn touch(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
         self.close(s, y, pieces, rule);
-        let gap = &mut self.gaps[s as usize];
+        let gap = &mut self.list[s];
         if gap.touched != self.event {
             gap.touched = self.event;
             self.touched.push(s);
@@ -352,7 +353,7 @@ impl Sweep {
     /// opened if the rule holds for its winding.
     #[inline]
     fn close(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
-        let gap = self.gaps[s as usize];
+        let gap = self.list[s];
         let h = y - gap.since;
         if h <= 0.0 {
             return;
@@ -366,11 +367,11 @@ impl Sweep {
             };
             let x_next = match self.list.next(s) {
                 NIL => 1.0,
-                next => pieces[self.gaps[next as usize].piece as usize].x_at(m),
+                next => pieces[self.list[next].piece as usize].x_at(m),
             };
             self.area += h * (x_next - x_own);
         }
-        self.gaps[s as usize].since = y;
+        self.list[s].since = y;
     }
 
     /// Give every touched gap its winding below `y`, left to right: `w(gap of s) = w(gap left
@@ -381,11 +382,11 @@ impl Sweep {
         // left of it. Runs are walked left to right, so that each starts from a settled gap.
         self.by_x.clear();
         for &s in &self.touched {
-            match self.gaps[s as usize].piece {
+            match self.list[s].piece {
                 _ if s == HEAD => self.by_x.push((-1.0, s)),
                 NIL => {} // gone
                 p => {
-                    if self.gaps[self.list.prev(s) as usize].touched != event {
+                    if self.list[self.list.prev(s)].touched != event {
                         self.by_x.push((pieces[p as usize].x_at(y), s));
                     }
                 }
@@ -395,11 +396,11 @@ impl Sweep {
         for i in 0..self.by_x.len() {
             let mut s = self.by_x[i].1;
             while s != NIL {
-                let gap = self.gaps[s as usize];
+                let gap = self.list[s];
                 let w = match gap.piece {
                     NIL => gap.winding,
                     p => {
-                        let left = self.gaps[self.list.prev(s) as usize].winding;
+                        let left = self.list[self.list.prev(s)].winding;
                         left + pieces[p as usize].dir
                     }
                 };
@@ -409,7 +410,7 @@ impl Sweep {
                 }
                 // An untouched gap whose winding changes here ends here.
                 self.close(s, y, pieces, rule);
-                let gap = &mut self.gaps[s as usize];
+                let gap = &mut self.list[s];
                 gap.winding = w;
                 gap.derived = event;
                 s = self.list.next(s);

@@ -165,6 +165,8 @@ pub(super) struct Sweep {
     pieces: Vec<Segment>,
     ends: Vec<(f64, u32)>,
     scratch: Vec<(f64, u32)>,
+    /// The slots of the pieces ending at the current height, with those pieces.
+    leaving: Vec<(u32, u32)>,
     crossings: BinaryHeap<Crossing>,
     /// Slots touched at the current event height, and (x, slot) to sort them.
     touched: Vec<u32>,
@@ -260,45 +262,59 @@ impl Sweep {
                 self.list[HEAD].winding += step;
                 next_jump += 1;
             }
-            // Pieces that end here leave; the gaps on both sides end.
-            let mut left_of_gone = NIL;
+            // Pieces that end here leave (their slots once the starts are placed); the gaps
+            // on both sides end.
+            self.leaving.clear();
             while let Some(&(end, p)) = self.ends.get(next_end) {
                 if end != y {
                     break;
                 }
                 let s = self.slot[p as usize];
-                left_of_gone = self.list.prev(s);
-                self.touch(left_of_gone, y, pieces, rule);
+                self.touch(self.list.prev(s), y, pieces, rule);
                 self.touch(s, y, pieces, rule);
-                self.list.remove(s);
-                self.list[s].piece = NIL;
                 self.slot[p as usize] = NIL;
+                self.leaving.push((s, p));
                 next_end += 1;
             }
-            // Pieces that start here come in after the last active piece left of them; the
-            // gap they land in ends.
+            // Pieces that start here come in after the last piece left of them (one that
+            // leaves here is at its end point); the gap they land in ends.
             let mut last = NIL;
             while pieces.get(next_start).is_some_and(|p| p.y0 == y) {
                 let p = next_start as u32;
                 // Where to look first: a piece mostly starts where another ends (the one
-                // before it in its chain), and takes its place; or next to the one that
-                // started before it (where two start together, or left to right); or first.
+                // before it in its chain); or next to the one that started before it (where
+                // two start together, or left to right); or first.
                 let last_left = if last == NIL {
                     NIL
                 } else {
                     self.list.prev(last)
                 };
-                let hints = [left_of_gone, last, last_left, HEAD];
-                let pred = self.place(p, hints, y, pieces);
+                let ending = self.leaving.last().map_or(NIL, |l| l.0);
+                let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
                 self.touch(pred, y, pieces, rule);
-                let s = p + 1;
-                self.list.insert_after(pred, s);
+                let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
+                let s = if leaves {
+                    // Right after a piece that ends here: instead of coming in after it and
+                    // seeing it go, take its slot.
+                    pred
+                } else {
+                    let s = p + 1;
+                    self.list.insert_after(pred, s);
+                    self.list[s].since = y;
+                    self.touch(s, y, pieces, rule);
+                    s
+                };
                 self.list[s].piece = p;
-                self.list[s].since = y;
                 self.slot[p as usize] = s;
-                self.touch(s, y, pieces, rule);
                 last = s;
                 next_start += 1;
+            }
+            // The slots of the pieces that ended and were not taken go.
+            for &(s, p) in &self.leaving {
+                if self.list[s].piece == p {
+                    self.list.remove(s);
+                    self.list[s].piece = NIL;
+                }
             }
 
             self.derive_windings(y, pieces, rule);

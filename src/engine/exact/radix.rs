@@ -3,8 +3,12 @@
 //! events is most of a dense pixel's time), keeps events of equal height in the order they
 //! come, and allocates nothing once its scratch buffer has grown.
 
-/// Short lists go to the standard library's stable sort (no allocation below about 256).
+use std::cmp::Ordering;
+
+/// Short lists, and lists of few runs in order, go to the standard library's stable sort (a
+/// merge sort that takes runs as they come; no allocation below about 256 items).
 const SHORT: usize = 256;
+const FEW_RUNS: usize = 16;
 /// Bits a pass (six passes; 2¹¹ counters a pass).
 const DIGIT: usize = 11;
 const MASK: usize = (1 << DIGIT) - 1;
@@ -13,7 +17,9 @@ const PASSES: usize = u64::BITS as usize / DIGIT + 1;
 /// Sort `items` by their height `.0` in the order of [`f64::total_cmp`], keeping the order of
 /// equal heights. `scratch` is working memory (its contents do not matter).
 pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64, u32)>) {
-    if items.len() <= SHORT {
+    // Few runs already in order, rising or falling (a chain of pieces mostly is: down one
+    // side, up the other): merging them is cheaper than the passes.
+    if items.len() <= SHORT || monotone_runs(items) <= FEW_RUNS {
         items.sort_by_key(|e| ordered_bits(e.0));
         return;
     }
@@ -54,6 +60,22 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
     }
 }
 
+/// The number of maximal runs of `items` whose heights rise or fall (ties go with either).
+fn monotone_runs(items: &[(f64, u32)]) -> usize {
+    let (mut runs, mut direction) = (1, Ordering::Equal);
+    for w in items.windows(2) {
+        let step = w[1].0.total_cmp(&w[0].0);
+        if step == Ordering::Equal || step == direction {
+            continue;
+        }
+        if direction != Ordering::Equal {
+            runs += 1;
+        }
+        direction = step;
+    }
+    runs
+}
+
 /// The bits of `v` as an unsigned integer in the order of [`f64::total_cmp`].
 #[inline]
 fn ordered_bits(v: f64) -> u64 {
@@ -85,7 +107,7 @@ mod tests {
             state
         };
         let mut scratch = Vec::new();
-        for n in [0, 1, 5, 256, 257, 3000] {
+        for n in [0, 1, 5, 256, 257, 2999, 3000] {
             // Heights with many repeats, both zeros, tiny and huge magnitudes, negatives.
             let pool = [0.0, -0.0, 1.0, 0.5, 1e-300, 5e-324, -2.5, 0.1, 1e300, 0.75];
             let mut items: Vec<(f64, u32)> = (0..n)
@@ -99,6 +121,12 @@ mod tests {
                     (y, i)
                 })
                 .collect();
+            if n == 3000 {
+                // Also as a few runs: rising, then falling (the path of a chain of pieces).
+                items[..1500].sort_by(|a, b| a.0.total_cmp(&b.0));
+                items[1500..].sort_by(|a, b| b.0.total_cmp(&a.0));
+                assert!(monotone_runs(&items) <= 3);
+            }
             let mut want = items.clone();
             want.sort_by(|a, b| a.0.total_cmp(&b.0));
             sort_by_height(&mut items, &mut scratch);

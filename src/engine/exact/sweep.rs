@@ -225,19 +225,23 @@ impl Sweep {
 
         let (mut next_start, mut next_end, mut next_jump) = (0, 0, 0);
         loop {
-            // The next event height.
-            let y = [
-                pieces.get(next_start).map(|p| p.y0),
-                self.ends.get(next_end).map(|e| e.0),
-                jumps.get(next_jump).map(|j| j.0),
-                self.crossings.peek().map(|c| c.y),
-            ]
-            .into_iter()
-            .flatten()
-            .min_by(f64::total_cmp);
-            let Some(y) = y else {
+            // The next event height (every height is in [0, 1]).
+            let mut y = f64::INFINITY;
+            if let Some(p) = pieces.get(next_start) {
+                y = y.min(p.y0);
+            }
+            if let Some(e) = self.ends.get(next_end) {
+                y = y.min(e.0);
+            }
+            if let Some(j) = jumps.get(next_jump) {
+                y = y.min(j.0);
+            }
+            if let Some(c) = self.crossings.peek() {
+                y = y.min(c.y);
+            }
+            if y == f64::INFINITY {
                 break;
-            };
+            }
             self.event += 1;
             self.touched.clear();
 

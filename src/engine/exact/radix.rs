@@ -1,7 +1,9 @@
-//! Sorting the sweep's events by height: a least-significant-digit radix sort on the bits of
-//! the height, which takes a few passes over the events for any n (a comparison sort of 10⁵
-//! events is most of a dense pixel's time), keeps events of equal height in the order they
-//! come, and allocates nothing once its scratch buffer has grown.
+//! Sorting the sweep's events by height, stably (events of equal height keep the order they
+//! come in, along their chains). Events that come in few monotone runs, as the pieces of a
+//! chain mostly do, go to the standard library's merge sort, which takes runs as they come;
+//! others to a least-significant-digit radix sort on the bits of the height: a few passes
+//! for any n (a comparison sort of 10⁵ events is much of a dense pixel's time), no allocation
+//! once its scratch buffer has grown.
 
 use std::cmp::Ordering;
 

@@ -40,24 +40,32 @@
 //!
 //! and the walk goes on past untouched gaps while it changes their winding (closing them):
 //! that is how a horizontal piece at that height, which changes the winding of the gaps it
-//! spans, is taken into account. So after every event height each gap's winding is `w` above
-//! for the gap's inside, whether or not the pieces balance, and never n passes over n slabs.
+//! spans, is taken into account. So after every event height each gap holds the winding of
+//! its inside, whether or not the pieces balance at every vertex; no slab is ever walked
+//! across the whole pixel.
 //!
 //! Crossings (Bentley–Ottmann): two pieces that cross are neighbours in the list just above
 //! the crossing, so it is enough to test each new pair of neighbours. If the right one is
 //! left of the left one where the first of them ends, they cross at the zero of their x
 //! difference (linear in `y`); that height is queued, and when the sweep gets there the two
-//! swap places if they are still neighbours. A pair can swap only from the order it had when it
-//! was queued to the other, so it swaps at most once and the sweep ends.
+//! swap places if they are still neighbours. A pair can swap only from the order it had when
+//! it was queued to the other, so it swaps at most once and the sweep ends.
 //!
 //! # Cost
 //!
-//! With n pieces and k crossings between them (horizontal pieces included): sorting the ends is
-//! O(n log n); each start is one tree descent, O(log n) expected (or O(1) when it lands next to
-//! the previous start); each end and each swap is O(1) in the list plus O(log n) in the queue;
-//! each event touches O(1) gaps besides the gaps a horizontal piece crosses (one per crossing).
-//! In all O((n + k) log n) time, O(n + k) memory (the queue holds one entry per new pair of
-//! neighbours at most).
+//! With n pieces and k crossings between them (those with horizontal pieces included):
+//!
+//! - ordering starts and ends by height: O(n) passes ([`super::radix`]);
+//! - placing a start: O(1) next to a hinted slot (where a piece ends, next to the start
+//!   before it, or first), else one tree descent, O(log n) expected ([`super::order`]);
+//! - each start, end and swap changes O(1) slots and O(1) expected tree rotations (none when
+//!   a start takes the slot of a piece that ends there, the common chain vertex), and puts
+//!   at most two pairs in the queue of crossings, O(log(n + k)) each;
+//! - windings: each touched gap once, each gap a horizontal piece crosses once, and the
+//!   touched runs of one height sorted by x.
+//!
+//! In all O((n + k) log n) time and O(n + k) memory, against O(n (n + k)) for walking every
+//! slab.
 //!
 //! # Error
 //!

@@ -29,8 +29,10 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
     for e in items.iter_mut() {
         e.0 = f64::from_bits(ordered_bits(e.0));
     }
-    scratch.clear();
-    scratch.resize(items.len(), (0.0, 0));
+    let n = items.len();
+    if scratch.len() < n {
+        scratch.resize(n, (0.0, 0));
+    }
     // The counts of every digit's values, in one pass.
     let mut counts = [[0u32; 1 << DIGIT]; PASSES];
     let digit = |bits: u64, pass: usize| (bits >> (pass * DIGIT)) as usize & MASK;
@@ -42,7 +44,7 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
     }
     for (pass, c) in counts.iter_mut().enumerate() {
         // A digit every item shares leaves the order as it is.
-        if c.contains(&(items.len() as u32)) {
+        if c.contains(&(n as u32)) {
             continue;
         }
         // Counts to first positions, then each item to the next place of its digit.
@@ -50,13 +52,15 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
         for c in c.iter_mut() {
             (*c, first) = (first, first + *c);
         }
-        for e in items.iter() {
+        for e in &items[..n] {
             let d = digit(e.0.to_bits(), pass);
             scratch[c[d] as usize] = *e;
             c[d] += 1;
         }
+        // The sorted items are now the first n of `scratch`.
         std::mem::swap(items, scratch);
     }
+    items.truncate(n);
     for e in items.iter_mut() {
         e.0 = from_ordered_bits(e.0.to_bits());
     }
@@ -109,7 +113,7 @@ mod tests {
             state
         };
         let mut scratch = Vec::new();
-        for n in [0, 1, 5, 256, 257, 2999, 3000] {
+        for n in [0, 1, 5, 256, 3000, 2999, 257] {
             // Heights with many repeats, both zeros, tiny and huge magnitudes, negatives.
             let pool = [0.0, -0.0, 1.0, 0.5, 1e-300, 5e-324, -2.5, 0.1, 1e300, 0.75];
             let mut items: Vec<(f64, u32)> = (0..n)

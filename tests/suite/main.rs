@@ -8,6 +8,7 @@ mod cli;
 mod closed_forms;
 mod compositing;
 mod contract;
+mod dense_pixel;
 mod determinism;
 mod exact_reference;
 mod fuzz_regressions;

@@ -1,10 +1,16 @@
-//! Sorting the sweep's events by height: a least-significant-digit radix sort on the bits of
-//! the height, which takes a few passes over the events for any n (a comparison sort of 10⁵
-//! events is most of a dense pixel's time), keeps events of equal height in the order they
-//! come, and allocates nothing once its scratch buffer has grown.
+//! Sorting the sweep's events by height, stably (events of equal height keep the order they
+//! come in, along their chains). Events that come in few monotone runs, as the pieces of a
+//! chain mostly do, go to the standard library's merge sort, which takes runs as they come;
+//! others to a least-significant-digit radix sort on the bits of the height: a few passes
+//! for any n (a comparison sort of 10⁵ events is much of a dense pixel's time), no allocation
+//! once its scratch buffer has grown.
 
-/// Short lists go to the standard library's stable sort (no allocation below about 256).
+use std::cmp::Ordering;
+
+/// Short lists, and lists of few runs in order, go to the standard library's stable sort (a
+/// merge sort that takes runs as they come; no allocation below about 256 items).
 const SHORT: usize = 256;
+const FEW_RUNS: usize = 16;
 /// Bits a pass (six passes; 2¹¹ counters a pass).
 const DIGIT: usize = 11;
 const MASK: usize = (1 << DIGIT) - 1;
@@ -13,23 +19,32 @@ const PASSES: usize = u64::BITS as usize / DIGIT + 1;
 /// Sort `items` by their height `.0` in the order of [`f64::total_cmp`], keeping the order of
 /// equal heights. `scratch` is working memory (its contents do not matter).
 pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64, u32)>) {
-    if items.len() <= SHORT {
+    // Few runs already in order, rising or falling (a chain of pieces mostly is: down one
+    // side, up the other): merging them is cheaper than the passes.
+    if items.len() <= SHORT || monotone_runs(items) <= FEW_RUNS {
         items.sort_by_key(|e| ordered_bits(e.0));
         return;
     }
-    scratch.clear();
-    scratch.resize(items.len(), (0.0, 0));
+    // Sort the heights' bits in the order of `total_cmp` (a bijection), stored in place.
+    for e in items.iter_mut() {
+        e.0 = f64::from_bits(ordered_bits(e.0));
+    }
+    let n = items.len();
+    if scratch.len() < n {
+        scratch.resize(n, (0.0, 0));
+    }
     // The counts of every digit's values, in one pass.
     let mut counts = [[0u32; 1 << DIGIT]; PASSES];
-    let digit = |e: &(f64, u32), pass: usize| (ordered_bits(e.0) >> (pass * DIGIT)) as usize & MASK;
+    let digit = |bits: u64, pass: usize| (bits >> (pass * DIGIT)) as usize & MASK;
     for e in items.iter() {
+        let bits = e.0.to_bits();
         for (pass, c) in counts.iter_mut().enumerate() {
-            c[digit(e, pass)] += 1;
+            c[digit(bits, pass)] += 1;
         }
     }
     for (pass, c) in counts.iter_mut().enumerate() {
         // A digit every item shares leaves the order as it is.
-        if c.contains(&(items.len() as u32)) {
+        if c.contains(&(n as u32)) {
             continue;
         }
         // Counts to first positions, then each item to the next place of its digit.
@@ -37,13 +52,34 @@ pub(super) fn sort_by_height(items: &mut Vec<(f64, u32)>, scratch: &mut Vec<(f64
         for c in c.iter_mut() {
             (*c, first) = (first, first + *c);
         }
-        for e in items.iter() {
-            let d = digit(e, pass);
+        for e in &items[..n] {
+            let d = digit(e.0.to_bits(), pass);
             scratch[c[d] as usize] = *e;
             c[d] += 1;
         }
+        // The sorted items are now the first n of `scratch`.
         std::mem::swap(items, scratch);
     }
+    items.truncate(n);
+    for e in items.iter_mut() {
+        e.0 = from_ordered_bits(e.0.to_bits());
+    }
+}
+
+/// The number of maximal runs of `items` whose heights rise or fall (ties go with either).
+fn monotone_runs(items: &[(f64, u32)]) -> usize {
+    let (mut runs, mut direction) = (1, Ordering::Equal);
+    for w in items.windows(2) {
+        let step = w[1].0.total_cmp(&w[0].0);
+        if step == Ordering::Equal || step == direction {
+            continue;
+        }
+        if direction != Ordering::Equal {
+            runs += 1;
+        }
+        direction = step;
+    }
+    runs
 }
 
 /// The bits of `v` as an unsigned integer in the order of [`f64::total_cmp`].
@@ -55,6 +91,12 @@ fn ordered_bits(v: f64) -> u64 {
     } else {
         b | 1 << 63
     }
+}
+
+/// The inverse of [`ordered_bits`].
+#[inline]
+fn from_ordered_bits(b: u64) -> f64 {
+    f64::from_bits(if b >> 63 == 1 { b & !(1 << 63) } else { !b })
 }
 
 #[cfg(test)]
@@ -71,7 +113,7 @@ mod tests {
             state
         };
         let mut scratch = Vec::new();
-        for n in [0, 1, 5, 256, 257, 3000] {
+        for n in [0, 1, 5, 256, 3000, 2999, 257] {
             // Heights with many repeats, both zeros, tiny and huge magnitudes, negatives.
             let pool = [0.0, -0.0, 1.0, 0.5, 1e-300, 5e-324, -2.5, 0.1, 1e300, 0.75];
             let mut items: Vec<(f64, u32)> = (0..n)
@@ -85,6 +127,12 @@ mod tests {
                     (y, i)
                 })
                 .collect();
+            if n == 3000 {
+                // Also as a few runs: rising, then falling (the path of a chain of pieces).
+                items[..1500].sort_by(|a, b| a.0.total_cmp(&b.0));
+                items[1500..].sort_by(|a, b| b.0.total_cmp(&a.0));
+                assert!(monotone_runs(&items) <= 3);
+            }
             let mut want = items.clone();
             want.sort_by(|a, b| a.0.total_cmp(&b.0));
             sort_by_height(&mut items, &mut scratch);

@@ -40,24 +40,32 @@
 //!
 //! and the walk goes on past untouched gaps while it changes their winding (closing them):
 //! that is how a horizontal piece at that height, which changes the winding of the gaps it
-//! spans, is taken into account. So after every event height each gap's winding is `w` above
-//! for the gap's inside, whether or not the pieces balance, and never n passes over n slabs.
+//! spans, is taken into account. So after every event height each gap holds the winding of
+//! its inside, whether or not the pieces balance at every vertex; no slab is ever walked
+//! across the whole pixel.
 //!
 //! Crossings (Bentley–Ottmann): two pieces that cross are neighbours in the list just above
 //! the crossing, so it is enough to test each new pair of neighbours. If the right one is
 //! left of the left one where the first of them ends, they cross at the zero of their x
 //! difference (linear in `y`); that height is queued, and when the sweep gets there the two
-//! swap places if they are still neighbours. A pair can swap only from the order it had when it
-//! was queued to the other, so it swaps at most once and the sweep ends.
+//! swap places if they are still neighbours. A pair can swap only from the order it had when
+//! it was queued to the other, so it swaps at most once and the sweep ends.
 //!
 //! # Cost
 //!
-//! With n pieces and k crossings between them (horizontal pieces included): sorting the ends is
-//! O(n log n); each start is one tree descent, O(log n) expected (or O(1) when it lands next to
-//! the previous start); each end and each swap is O(1) in the list plus O(log n) in the queue;
-//! each event touches O(1) gaps besides the gaps a horizontal piece crosses (one per crossing).
-//! In all O((n + k) log n) time, O(n + k) memory (the queue holds one entry per new pair of
-//! neighbours at most).
+//! With n pieces and k crossings between them (those with horizontal pieces included):
+//!
+//! - ordering starts and ends by height: O(n) passes ([`super::radix`]);
+//! - placing a start: O(1) next to a hinted slot (where a piece ends, next to the start
+//!   before it, or first), else one tree descent, O(log n) expected ([`super::order`]);
+//! - each start, end and swap changes O(1) slots and O(1) expected tree rotations (none when
+//!   a start takes the slot of a piece that ends there, the common chain vertex), and puts
+//!   at most two pairs in the queue of crossings, O(log(n + k)) each;
+//! - windings: each touched gap once, each gap a horizontal piece crosses once, and the
+//!   touched runs of one height sorted by x.
+//!
+//! In all O((n + k) log n) time and O(n + k) memory, against O(n (n + k)) for walking every
+//! slab.
 //!
 //! # Error
 //!
@@ -94,6 +102,18 @@ impl Segment {
             self.x0 + (y - self.y0) / (self.y1 - self.y0) * (self.x1 - self.x0)
         }
     }
+}
+
+/// Whether the active piece `old` is left of `new`, which starts at height `y`, just below
+/// `y`: by x at `y`, and where they start together, by x where the first of them ends.
+#[inline]
+fn left_of(old: &Segment, new: &Segment, y: f64) -> bool {
+    let (xo, xn) = (old.x_at(y), new.x0);
+    if xo != xn {
+        return xo < xn;
+    }
+    let e = old.y1.min(new.y1);
+    old.x_at(e) <= new.x_at(e)
 }
 
 /// A queued crossing: pieces `a` (left) and `b` (right) swap at height `y`. The queue is a
@@ -144,15 +164,17 @@ struct Gap {
 /// Scratch buffers for [`Sweep::area`].
 #[derive(Debug, Default)]
 pub(super) struct Sweep {
-    list: OrderedList,
-    /// Per slot. Piece `p` enters in slot `p + 1`; slot 0 is the pixel's left side.
-    gaps: Vec<Gap>,
+    /// The active list; each slot holds a [`Gap`]. Piece `p` enters in slot `p + 1`; slot 0 is
+    /// the pixel's left side.
+    list: OrderedList<Gap>,
     /// Per piece: its slot while it is active, NIL before and after.
     slot: Vec<u32>,
     /// The pieces in the order they start, and `(y1, piece)` in the order they end.
     pieces: Vec<Segment>,
     ends: Vec<(f64, u32)>,
     scratch: Vec<(f64, u32)>,
+    /// The slots of the pieces ending at the current height, with those pieces.
+    leaving: Vec<(u32, u32)>,
     crossings: BinaryHeap<Crossing>,
     /// Slots touched at the current event height, and (x, slot) to sort them.
     touched: Vec<u32>,
@@ -194,19 +216,15 @@ impl Sweep {
     /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
     fn sweep(&mut self, pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
         let n = pieces.len();
-        self.list.reset(n + 1);
-        self.gaps.clear();
-        self.gaps.resize(
-            n + 1,
-            Gap {
-                piece: NIL,
-                since: 0.0,
-                winding: 0,
-                touched: 0,
-                derived: 0,
-            },
-        );
-        self.gaps[HEAD as usize].winding = k;
+        let free = Gap {
+            piece: NIL,
+            since: 0.0,
+            winding: 0,
+            touched: 0,
+            derived: 0,
+        };
+        self.list.reset(n + 1, free);
+        self.list[HEAD].winding = k;
         self.slot.clear();
         self.slot.resize(n, NIL);
         self.crossings.clear();
@@ -215,19 +233,23 @@ impl Sweep {
 
         let (mut next_start, mut next_end, mut next_jump) = (0, 0, 0);
         loop {
-            // The next event height.
-            let y = [
-                pieces.get(next_start).map(|p| p.y0),
-                self.ends.get(next_end).map(|e| e.0),
-                jumps.get(next_jump).map(|j| j.0),
-                self.crossings.peek().map(|c| c.y),
-            ]
-            .into_iter()
-            .flatten()
-            .min_by(f64::total_cmp);
-            let Some(y) = y else {
+            // The next event height (every height is in [0, 1]).
+            let mut y = f64::INFINITY;
+            if let Some(p) = pieces.get(next_start) {
+                y = y.min(p.y0);
+            }
+            if let Some(e) = self.ends.get(next_end) {
+                y = y.min(e.0);
+            }
+            if let Some(j) = jumps.get(next_jump) {
+                y = y.min(j.0);
+            }
+            if let Some(c) = self.crossings.peek() {
+                y = y.min(c.y);
+            }
+            if y == f64::INFINITY {
                 break;
-            };
+            }
             self.event += 1;
             self.touched.clear();
 
@@ -241,55 +263,70 @@ impl Sweep {
                 self.touch(self.list.prev(sa), y, pieces, rule);
                 self.touch(sa, y, pieces, rule);
                 self.touch(sb, y, pieces, rule);
-                self.gaps[sa as usize].piece = c.b;
-                self.gaps[sb as usize].piece = c.a;
+                self.list[sa].piece = c.b;
+                self.list[sb].piece = c.a;
                 self.slot[c.a as usize] = sb;
                 self.slot[c.b as usize] = sa;
             }
             // The winding along the left side steps.
             while let Some(&(_, step)) = jumps.get(next_jump).filter(|j| j.0 == y) {
                 self.touch(HEAD, y, pieces, rule);
-                self.gaps[HEAD as usize].winding += step;
+                self.list[HEAD].winding += step;
                 next_jump += 1;
             }
-            // Pieces that end here leave; the gaps on both sides end.
-            let mut left_of_gone = NIL;
+            // Pieces that end here leave (their slots once the starts are placed); the gaps
+            // on both sides end.
+            self.leaving.clear();
             while let Some(&(end, p)) = self.ends.get(next_end) {
                 if end != y {
                     break;
                 }
                 let s = self.slot[p as usize];
-                left_of_gone = self.list.prev(s);
-                self.touch(left_of_gone, y, pieces, rule);
+                self.touch(self.list.prev(s), y, pieces, rule);
                 self.touch(s, y, pieces, rule);
-                self.list.remove(s);
-                self.gaps[s as usize].piece = NIL;
                 self.slot[p as usize] = NIL;
+                self.leaving.push((s, p));
                 next_end += 1;
             }
-            // Pieces that start here come in after the last active piece left of them; the
-            // gap they land in ends.
+            // Pieces that start here come in after the last piece left of them (one that
+            // leaves here is at its end point); the gap they land in ends.
             let mut last = NIL;
             while pieces.get(next_start).is_some_and(|p| p.y0 == y) {
                 let p = next_start as u32;
                 // Where to look first: a piece mostly starts where another ends (the one
-                // before it in its chain), and takes its place; or next to the one that
-                // started before it (where two start together, or left to right).
+                // before it in its chain); or next to the one that started before it (where
+                // two start together, or left to right); or first.
                 let last_left = if last == NIL {
                     NIL
                 } else {
                     self.list.prev(last)
                 };
-                let pred = self.place(p, [left_of_gone, last, last_left], y, pieces);
+                let ending = self.leaving.last().map_or(NIL, |l| l.0);
+                let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
                 self.touch(pred, y, pieces, rule);
-                let s = p + 1;
-                self.list.insert_after(pred, s);
-                self.gaps[s as usize].piece = p;
-                self.gaps[s as usize].since = y;
+                let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
+                let s = if leaves {
+                    // Right after a piece that ends here: instead of coming in after it and
+                    // seeing it go, take its slot.
+                    pred
+                } else {
+                    let s = p + 1;
+                    self.list.insert_after(pred, s);
+                    self.list[s].since = y;
+                    self.touch(s, y, pieces, rule);
+                    s
+                };
+                self.list[s].piece = p;
                 self.slot[p as usize] = s;
-                self.touch(s, y, pieces, rule);
                 last = s;
                 next_start += 1;
+            }
+            // The slots of the pieces that ended and were not taken go.
+            for &(s, p) in &self.leaving {
+                if self.list[s].piece == p {
+                    self.list.remove(s);
+                    self.list[s].piece = NIL;
+                }
             }
 
             self.derive_windings(y, pieces, rule);
@@ -298,9 +335,9 @@ impl Sweep {
             for i in 0..self.touched.len() {
                 let s = self.touched[i];
                 let next = self.list.next(s);
-                let piece = self.gaps[s as usize].piece;
+                let piece = self.list[s].piece;
                 if piece != NIL && next != NIL {
-                    self.queue_crossing(piece, self.gaps[next as usize].piece, y, pieces);
+                    self.queue_crossing(piece, self.list[next].piece, y, pieces);
                 }
             }
         }
@@ -311,21 +348,11 @@ impl Sweep {
 
     /// The slot after which piece `p`, starting at height `y`, goes: the last active piece
     /// left of it (the head if none). The `hints` (slots, or NIL) are tried before searching.
-    fn place(&self, p: u32, hints: [u32; 3], y: f64, pieces: &[Segment]) -> u32 {
+    fn place(&mut self, p: u32, hints: [u32; 4], y: f64, pieces: &[Segment]) -> u32 {
         let new = &pieces[p as usize];
-        // Whether the piece in slot `s` is left of the new piece just below `y`: by x at `y`,
-        // and where they start together, by x where the first of them ends.
-        let is_left = |s: u32| {
-            let old = &pieces[self.gaps[s as usize].piece as usize];
-            let (xo, xn) = (old.x_at(y), new.x0);
-            if xo != xn {
-                return xo < xn;
-            }
-            let e = old.y1.min(new.y1);
-            old.x_at(e) <= new.x_at(e)
-        };
+        let is_left = |s: u32| left_of(&pieces[self.list[s].piece as usize], new, y);
         for h in hints {
-            let active = h == HEAD || (h != NIL && self.gaps[h as usize].piece != NIL);
+            let active = h == HEAD || (h != NIL && self.list[h].piece != NIL);
             if active && (h == HEAD || is_left(h)) {
                 let next = self.list.next(h);
                 if next == NIL || !is_left(next) {
@@ -333,6 +360,8 @@ impl Sweep {
                 }
             }
         }
+        self.list.build_tree();
+        let is_left = |s: u32| left_of(&pieces[self.list[s].piece as usize], new, y);
         self.list.locate(is_left)
     }
 
@@ -341,7 +370,7 @@ impl Sweep {
     #[inline]
     fn touch(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
         self.close(s, y, pieces, rule);
-        let gap = &mut self.gaps[s as usize];
+        let gap = &mut self.list[s];
         if gap.touched != self.event {
             gap.touched = self.event;
             self.touched.push(s);
@@ -352,7 +381,7 @@ impl Sweep {
     /// opened if the rule holds for its winding.
     #[inline]
     fn close(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
-        let gap = self.gaps[s as usize];
+        let gap = self.list[s];
         let h = y - gap.since;
         if h <= 0.0 {
             return;
@@ -366,11 +395,11 @@ impl Sweep {
             };
             let x_next = match self.list.next(s) {
                 NIL => 1.0,
-                next => pieces[self.gaps[next as usize].piece as usize].x_at(m),
+                next => pieces[self.list[next].piece as usize].x_at(m),
             };
             self.area += h * (x_next - x_own);
         }
-        self.gaps[s as usize].since = y;
+        self.list[s].since = y;
     }
 
     /// Give every touched gap its winding below `y`, left to right: `w(gap of s) = w(gap left
@@ -381,11 +410,11 @@ impl Sweep {
         // left of it. Runs are walked left to right, so that each starts from a settled gap.
         self.by_x.clear();
         for &s in &self.touched {
-            match self.gaps[s as usize].piece {
+            match self.list[s].piece {
                 _ if s == HEAD => self.by_x.push((-1.0, s)),
                 NIL => {} // gone
                 p => {
-                    if self.gaps[self.list.prev(s) as usize].touched != event {
+                    if self.list[self.list.prev(s)].touched != event {
                         self.by_x.push((pieces[p as usize].x_at(y), s));
                     }
                 }
@@ -395,11 +424,11 @@ impl Sweep {
         for i in 0..self.by_x.len() {
             let mut s = self.by_x[i].1;
             while s != NIL {
-                let gap = self.gaps[s as usize];
+                let gap = self.list[s];
                 let w = match gap.piece {
                     NIL => gap.winding,
                     p => {
-                        let left = self.gaps[self.list.prev(s) as usize].winding;
+                        let left = self.list[self.list.prev(s)].winding;
                         left + pieces[p as usize].dir
                     }
                 };
@@ -409,7 +438,7 @@ impl Sweep {
                 }
                 // An untouched gap whose winding changes here ends here.
                 self.close(s, y, pieces, rule);
-                let gap = &mut self.gaps[s as usize];
+                let gap = &mut self.list[s];
                 gap.winding = w;
                 gap.derived = event;
                 s = self.list.next(s);
@@ -439,5 +468,168 @@ impl Sweep {
             a,
             b,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The area of the module documentation by brute force: slabs at every end point, jump
+    /// and crossing, and in each the active pieces sorted at mid-height, walked left to right
+    /// from the winding along the left side. O(n) slabs of O(n log n) each.
+    fn slabs(pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
+        let mut ys = vec![0.0, 1.0];
+        ys.extend(jumps.iter().map(|j| j.0));
+        for (i, a) in pieces.iter().enumerate() {
+            ys.extend([a.y0, a.y1]);
+            for b in &pieces[i + 1..] {
+                let (lo, hi) = (a.y0.max(b.y0), a.y1.min(b.y1));
+                if hi <= lo {
+                    continue;
+                }
+                let (f_lo, f_hi) = (a.x_at(lo) - b.x_at(lo), a.x_at(hi) - b.x_at(hi));
+                if f_lo * f_hi < 0.0 {
+                    ys.push(lo + (hi - lo) * f_lo / (f_lo - f_hi));
+                }
+            }
+        }
+        ys.sort_by(f64::total_cmp);
+        ys.dedup();
+        let mut area = 0.0;
+        for slab in ys.windows(2) {
+            let (h, mid) = (slab[1] - slab[0], 0.5 * (slab[0] + slab[1]));
+            let mut winding = k + jumps.iter().filter(|j| j.0 < mid).map(|j| j.1).sum::<i32>();
+            let mut xs: Vec<(f64, i32)> = pieces
+                .iter()
+                .filter(|p| p.y0 < mid && mid < p.y1)
+                .map(|p| (p.x_at(mid), p.dir))
+                .collect();
+            xs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            xs.push((1.0, 0));
+            let mut x_prev = 0.0;
+            for (x, dir) in xs {
+                if rule.inside(winding) {
+                    area += h * (x - x_prev);
+                }
+                winding += dir;
+                x_prev = x;
+            }
+        }
+        area
+    }
+
+    struct Rng(u64);
+
+    impl Rng {
+        fn f64(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        /// In [0, 1], on the 1/4 grid a third of the time (shared end points, collinear and
+        /// vertical pieces, pieces on the pixel's sides).
+        fn coordinate(&mut self, snap: bool) -> f64 {
+            let v = self.f64();
+            if snap {
+                (v * 4.0).round() / 4.0
+            } else {
+                v
+            }
+        }
+    }
+
+    fn segment(p: [f64; 2], q: [f64; 2]) -> Option<Segment> {
+        let s = |a: [f64; 2], b: [f64; 2], dir| Segment {
+            x0: a[0],
+            y0: a[1],
+            x1: b[0],
+            y1: b[1],
+            dir,
+        };
+        match p[1].total_cmp(&q[1]) {
+            Ordering::Less => Some(s(p, q, 1)),
+            Ordering::Greater => Some(s(q, p, -1)),
+            Ordering::Equal => None,
+        }
+    }
+
+    /// Random pieces (loose ones and chains, balanced or not), jumps and `k`: the sweep gives
+    /// the brute-force area up to f64 rounding, whatever the pieces.
+    #[test]
+    fn sweep_matches_brute_force_slabs() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let mut sweep = Sweep::default();
+        let mut worst: f64 = 0.0;
+        for case in 0..3000 {
+            let snap = case % 3 == 0;
+            let n = if case % 300 == 1 {
+                400
+            } else {
+                1 + (rng.f64() * 40.0) as usize
+            };
+            let mut points = vec![[rng.coordinate(snap), rng.coordinate(snap)]];
+            let mut pieces = Vec::new();
+            for _ in 0..n {
+                let q = [rng.coordinate(snap), rng.coordinate(snap)];
+                // Half the time a chain (pieces joined end to start), closed at the end.
+                let p = if case % 2 == 0 {
+                    *points.last().unwrap()
+                } else {
+                    [rng.coordinate(snap), rng.coordinate(snap)]
+                };
+                pieces.extend(segment(p, q));
+                points.push(q);
+            }
+            if case % 2 == 0 {
+                pieces.extend(segment(*points.last().unwrap(), points[0]));
+            }
+            let mut jumps: Vec<(f64, i32)> = (0..(rng.f64() * 4.0) as usize)
+                .map(|_| (rng.coordinate(snap), if rng.f64() < 0.5 { 1 } else { -1 }))
+                .collect();
+            jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let k = (rng.f64() * 5.0) as i32 - 2;
+            for rule in [FillRule::NonZero, FillRule::EvenOdd] {
+                let got = sweep.area(&pieces, &jumps, k, rule);
+                let want = slabs(&pieces, &jumps, k, rule);
+                let d = (got - want).abs();
+                assert!(
+                    d <= 1e-13 * (1.0 + n as f64 / 40.0),
+                    "case {case} {rule:?}: sweep {got}, slabs {want}\n{pieces:?}\n{jumps:?} k {k}"
+                );
+                worst = worst.max(d);
+            }
+        }
+        println!("sweep vs brute-force slabs: largest difference {worst:.3e}");
+    }
+
+    /// Many pieces through one point, and many copies of one piece.
+    #[test]
+    fn pieces_through_one_point_and_copies() {
+        let mut sweep = Sweep::default();
+        for m in [2, 3, 10, 101] {
+            let c = [0.4, 0.6];
+            let mut pieces = Vec::new();
+            for i in 0..m {
+                let t = std::f64::consts::PI * (i as f64 + 0.5) / m as f64;
+                let (dx, dy) = (0.35 * t.cos(), 0.35 * t.sin());
+                pieces.extend(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
+                // A copy in the same direction, and one the other way.
+                pieces.extend(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
+                pieces.extend(segment([c[0] + dx, c[1] + dy], [c[0] - dx, c[1] - dy]));
+            }
+            for rule in [FillRule::NonZero, FillRule::EvenOdd] {
+                for k in -1..=1 {
+                    let got = sweep.area(&pieces, &[], k, rule);
+                    let want = slabs(&pieces, &[], k, rule);
+                    assert!(
+                        (got - want).abs() <= 1e-13,
+                        "m {m} {rule:?} k {k}: {got} vs {want}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -48,10 +48,11 @@ impl Image {
 
     /// Premultiplied RGBA8, rounding each channel once.
     pub fn to_rgba8_premultiplied(&self) -> Vec<u8> {
-        self.data
-            .iter()
-            .flat_map(|p| p.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8))
-            .collect()
+        let mut out = Vec::with_capacity(self.data.len() * 4);
+        for p in &self.data {
+            out.extend(p.map(|v| quantise(v, 255.0) as u8));
+        }
+        out
     }
 }
 
@@ -209,6 +210,15 @@ impl<'a> Compositor<'a> {
     }
 }
 
+/// `round(v · max)` for `v` clamped to [0, 1] (NaN gives 0): the value `f32::round` gives,
+/// without its libm call, so loops over pixels vectorise. The f32 product is widened to f64,
+/// where adding ½ is exact, and truncated; for a non-negative value, rounding half away from
+/// zero is rounding half up.
+#[inline(always)]
+pub fn quantise(v: f32, max: f32) -> u32 {
+    ((v.clamp(0.0, 1.0) * max) as f64 + 0.5) as u32
+}
+
 /// The paint colour, premultiplied, in the blending space.
 pub fn premultiplied(c: Color, space: ColorSpace) -> [f32; 4] {
     let a = c.a.clamp(0.0, 1.0);
@@ -254,4 +264,32 @@ fn linear_to_srgb_premultiplied(p: [f32; 4]) -> [f32; 4] {
     }
     let enc = |v: f32| linear_to_srgb((v / a).clamp(0.0, 1.0)) * a;
     [enc(p[0]), enc(p[1]), enc(p[2]), a]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantise_rounds_like_f32_round() {
+        // Every quantisation step and midpoint, and the f32 values just around each.
+        for max in [255.0f32, 65535.0] {
+            for step in 0..=max as u32 {
+                for offset in [-0.5f32, 0.0, 0.5] {
+                    let mut v = (step as f32 + offset) / max;
+                    for _ in 0..4 {
+                        v = v.next_down();
+                    }
+                    for _ in 0..9 {
+                        let want = (v.clamp(0.0, 1.0) * max).round() as u32;
+                        assert_eq!(quantise(v, max), want, "{v} × {max}");
+                        v = v.next_up();
+                    }
+                }
+            }
+        }
+        assert_eq!(quantise(f32::NAN, 255.0), 0);
+        assert_eq!(quantise(-3.0, 255.0), 0);
+        assert_eq!(quantise(7.0, 255.0), 255);
+    }
 }

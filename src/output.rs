@@ -8,7 +8,7 @@
 //! A process killed outright (SIGKILL, a crash of the machine) cannot clean up: its temporary
 //! stays, named `.NAME.prefilter-XXXXXXXX.tmp` beside the target, and can be deleted.
 
-use crate::composite::Image;
+use crate::composite::{quantise, Image};
 use crate::input::InputFile;
 use crate::{Error, Result};
 use std::io::Write;
@@ -76,19 +76,18 @@ fn encode_png(image: &Image, sixteen: bool) -> Result<Vec<u8>> {
     let (w, h) = (image.width, image.height);
     let res = if sixteen {
         // The encoder takes 16-bit samples in native byte order.
-        let native: Vec<u8> = image
-            .data
-            .iter()
-            .flat_map(|&p| unpremultiply(p).map(|v| (v * 65535.0).round() as u16))
-            .flat_map(u16::to_ne_bytes)
-            .collect();
+        let mut native = Vec::with_capacity(image.data.len() * 8);
+        for &p in &image.data {
+            for v in unpremultiply(p) {
+                native.extend((quantise(v, 65535.0) as u16).to_ne_bytes());
+            }
+        }
         enc.write_image(&native, w, h, ExtendedColorType::Rgba16)
     } else {
-        let bytes: Vec<u8> = image
-            .data
-            .iter()
-            .flat_map(|&p| unpremultiply(p).map(|v| (v * 255.0).round() as u8))
-            .collect();
+        let mut bytes = Vec::with_capacity(image.data.len() * 4);
+        for &p in &image.data {
+            bytes.extend(unpremultiply(p).map(|v| quantise(v, 255.0) as u8));
+        }
         enc.write_image(&bytes, w, h, ExtendedColorType::Rgba8)
     };
     res.map_err(|e| Error::Io(format!("PNG encoding failed: {e}")))?;

@@ -54,10 +54,11 @@ use std::ops::Range;
 /// the rows to produce.
 #[derive(Clone, Debug)]
 pub struct FillRegion<'a> {
-    /// The region's segments, clipped to the `width × height` canvas (see
-    /// [`crate::edges`]). Only segments that reach [`FillRegion::rows`] (widened by the
-    /// engine's [`CoverageEngine::reach`]) need be present.
-    pub lines: &'a [Line],
+    /// The region's segments (see [`FillRegion::lines`]).
+    lines: &'a [Line],
+    /// The smallest and largest y of `lines`, or `None` when there are none: found once,
+    /// by whoever gathered the segments, not by every engine on every call.
+    y_extent: Option<(f64, f64)>,
     /// Canvas width in pixels.
     pub width: u32,
     /// Canvas height in pixels.
@@ -69,10 +70,28 @@ pub struct FillRegion<'a> {
 }
 
 impl<'a> FillRegion<'a> {
+    /// `lines`, clipped to the `width × height` canvas (see [`crate::edges`]), to be filled
+    /// on every row.
+    pub fn new(lines: &'a [Line], width: u32, height: u32, rule: FillRule) -> Self {
+        let mut it = lines.iter().flat_map(|l| [l.p0.y, l.p1.y]);
+        let y_extent = it
+            .next()
+            .map(|first| it.fold((first, first), |(lo, hi), y| (lo.min(y), hi.max(y))));
+        FillRegion {
+            lines,
+            y_extent,
+            width,
+            height,
+            rule,
+            rows: 0..height,
+        }
+    }
+
     /// All of `edges` on their whole canvas.
     pub fn whole(edges: &'a Edges, rule: FillRule) -> Self {
         FillRegion {
             lines: edges.lines(),
+            y_extent: edges.y_range(),
             width: edges.width(),
             height: edges.height(),
             rule,
@@ -80,11 +99,41 @@ impl<'a> FillRegion<'a> {
         }
     }
 
-    /// The smallest and largest y of the segments, or `None` when there are none.
+    /// Some of the segments of a region whose y extent is known: those that reach `rows`.
+    pub(crate) fn part(
+        lines: &'a [Line],
+        y_extent: Option<(f64, f64)>,
+        width: u32,
+        height: u32,
+        rule: FillRule,
+        rows: Range<u32>,
+    ) -> Self {
+        FillRegion {
+            lines,
+            y_extent,
+            width,
+            height,
+            rule,
+            rows,
+        }
+    }
+
+    /// The same region, producing only `rows` (within `0..height`).
+    pub fn with_rows(self, rows: Range<u32>) -> Self {
+        FillRegion { rows, ..self }
+    }
+
+    /// The segments, clipped to the canvas. Only segments that reach [`FillRegion::rows`]
+    /// (widened by the engine's [`CoverageEngine::reach`]) need be present.
+    pub fn lines(&self) -> &'a [Line] {
+        self.lines
+    }
+
+    /// A y range that holds every segment (possibly wider than the segments given, when
+    /// they are the part of a larger region that reaches the rows), or `None` when there
+    /// are none.
     pub fn y_range(&self) -> Option<(f64, f64)> {
-        let mut it = self.lines.iter().flat_map(|l| [l.p0.y, l.p1.y]);
-        let first = it.next()?;
-        Some(it.fold((first, first), |(lo, hi), y| (lo.min(y), hi.max(y))))
+        self.y_extent.filter(|_| !self.lines.is_empty())
     }
 }
 

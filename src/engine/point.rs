@@ -44,7 +44,7 @@ impl CoverageEngine for PointEngine {
         let (top, bottom) = (first as f64 + 0.5, last as f64 - 0.5);
         self.sweep.start(
             region
-                .lines
+                .lines()
                 .iter()
                 .filter(|l| l.p0.y.max(l.p1.y) > top && l.p0.y.min(l.p1.y) <= bottom)
                 .map(|l| (l.p0, l.p1)),

@@ -32,8 +32,11 @@ impl Bands {
 
     /// The bands the y range `lo..=hi` (px) reaches, widened by the margin.
     fn reached(&self, lo: f64, hi: f64) -> Range<u32> {
-        let last = self.count().saturating_sub(1) as f64;
-        let band = |y: f64| (y / self.rows as f64).floor().clamp(0.0, last) as u32;
+        let last = self.count().saturating_sub(1);
+        // `as u32` truncates toward zero and saturates (negative and NaN to 0): for the
+        // values that survive the clamp it is ⌊y / rows⌋, without a libm call per segment.
+        let per_row = 1.0 / self.rows as f64;
+        let band = |y: f64| ((y * per_row) as u32).min(last);
         band(lo - self.margin)..band(hi + self.margin) + 1
     }
 }
@@ -45,8 +48,13 @@ enum Geometry {
     Primitive(Primitive),
     /// Clipped segments, grouped by band: those of band `bands.start + i` are
     /// `lines[starts[i]..starts[i + 1]]` (in path order; a segment reaching several bands is
-    /// in each).
-    Lines { lines: Vec<Line>, starts: Vec<u32> },
+    /// in each). An item that reaches few bands has one list for all (`starts == [0, n]`).
+    Lines {
+        lines: Vec<Line>,
+        starts: Vec<u32>,
+        /// The y extent of all the segments.
+        y_extent: Option<(f64, f64)>,
+    },
 }
 
 /// A draw item ready to be rasterised band by band.
@@ -86,7 +94,7 @@ impl Prepared {
         let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
         edges.reset(w, h);
         flatten(&outline.path, tolerance, edges);
-        let (geometry, reached) = file_by_band(edges.lines(), bands);
+        let (geometry, reached) = file_by_band(edges, bands);
         Prepared {
             geometry,
             rule: outline.rule,
@@ -115,16 +123,20 @@ impl Prepared {
                 },
                 out,
             ),
-            Geometry::Lines { lines, starts } => {
-                let i = (b - self.bands.start) as usize;
-                let lines = &lines[starts[i] as usize..starts[i + 1] as usize];
-                let region = FillRegion {
-                    lines,
-                    width,
-                    height: bands.height,
-                    rule: self.rule,
-                    rows,
+            Geometry::Lines {
+                lines,
+                starts,
+                y_extent,
+            } => {
+                // One list for every band, or one per band.
+                let i = if starts.len() == 2 {
+                    0
+                } else {
+                    (b - self.bands.start) as usize
                 };
+                let lines = &lines[starts[i] as usize..starts[i + 1] as usize];
+                let region =
+                    FillRegion::part(lines, *y_extent, width, bands.height, self.rule, rows);
                 engine.fill(&region, out);
             }
         }
@@ -144,27 +156,37 @@ fn primitive_y_range(p: &Primitive) -> (f64, f64) {
     }
 }
 
-/// Group `lines` by the bands each reaches (counting sort: one pass to count, one to place).
-fn file_by_band(lines: &[Line], bands: &Bands) -> (Geometry, Range<u32>) {
-    let reach = |l: &Line| bands.reached(l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
-    let Some(mut all) = lines.first().map(reach) else {
+/// Items reaching at most this many bands keep one list of segments for all of them: each
+/// band's engine passes over the segments outside its rows (a comparison or two each), which
+/// costs less than counting and copying them into bands.
+const UNFILED_BANDS: usize = 3;
+
+/// Take the segments out of `edges`, grouped by the bands each reaches (counting sort: one
+/// pass to count, one to place). Most items reach few bands: their segments are moved as one
+/// list, neither copied nor visited.
+fn file_by_band(edges: &mut Edges, bands: &Bands) -> (Geometry, Range<u32>) {
+    let Some((lo, hi)) = edges.y_range() else {
         let geometry = Geometry::Lines {
             lines: Vec::new(),
             starts: vec![0, 0],
+            y_extent: None,
         };
         return (geometry, 0..0);
     };
-    for l in lines {
-        let r = reach(l);
-        all = all.start.min(r.start)..all.end.max(r.end);
-    }
-    if all.len() == 1 {
+    let all = bands.reached(lo, hi);
+    if all.len() <= UNFILED_BANDS {
+        let lines = edges.take_lines();
+        let starts = vec![0, lines.len() as u32];
+        let y_extent = Some((lo, hi));
         let geometry = Geometry::Lines {
-            lines: lines.to_vec(),
-            starts: vec![0, lines.len() as u32],
+            lines,
+            starts,
+            y_extent,
         };
         return (geometry, all);
     }
+    let lines = edges.lines();
+    let reach = |l: &Line| bands.reached(l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
     let mut starts = vec![0u32; all.len() + 1];
     for l in lines {
         for b in reach(l) {
@@ -187,6 +209,7 @@ fn file_by_band(lines: &[Line], bands: &Bands) -> (Geometry, Range<u32>) {
         Geometry::Lines {
             lines: filed,
             starts,
+            y_extent: Some((lo, hi)),
         },
         all,
     )

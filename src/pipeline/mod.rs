@@ -187,6 +187,28 @@ fn render_bands(
         }
     };
     let scratch = || (engine.fork(), Coverage::default());
+    if !parallel {
+        // One item at a time, through all the bands it reaches, while its segments are
+        // still in cache.
+        let mut edges = Edges::new(w, h);
+        let mut s = scratch();
+        for command in &list {
+            let prepared = [prepare(&mut edges, command)];
+            let one = std::slice::from_ref(command);
+            let reached = match &prepared[0] {
+                Some(item) => item.bands.clone(),
+                None => 0..compositors.len() as u32,
+            };
+            for b in reached {
+                let band = (b as usize, &mut compositors[b as usize]);
+                composite(&mut s, band, one, &prepared);
+            }
+        }
+        for compositor in compositors {
+            compositor.finish();
+        }
+        return Ok(image);
+    }
     for chunk in list.chunks(CHUNK) {
         let prepared: Vec<Option<Prepared>> = if parallel {
             chunk

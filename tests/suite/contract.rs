@@ -164,10 +164,7 @@ fn values_structure_bands_and_determinism() {
             for y0 in (0..H).step_by(7) {
                 let rows = y0..(y0 + 7).min(H);
                 let mut out = Coverage::default();
-                let region = FillRegion {
-                    rows: rows.clone(),
-                    ..FillRegion::whole(&edges, rule)
-                };
+                let region = FillRegion::whole(&edges, rule).with_rows(rows.clone());
                 engine.fill(&region, &mut out);
                 check_structure(&format!("{what} rows {rows:?}"), &out, rows);
                 for (b, v) in banded.iter_mut().zip(out.to_dense(W, H)) {

@@ -151,7 +151,7 @@ impl CoverageEngine for ExactEngine {
             last_end: DVec2::NAN,
             contour_start: None,
         };
-        for line in region.lines {
+        for line in region.lines() {
             walk.line(line);
         }
         walk.close_contour();

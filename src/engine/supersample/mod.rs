@@ -246,13 +246,13 @@ impl CoverageEngine for SupersampleEngine {
         out.clear();
         let kernel = self.kernel();
         let (w, h) = (region.width, region.height);
-        if w == 0 || h == 0 || region.lines.is_empty() {
+        if w == 0 || h == 0 || region.lines().is_empty() {
             return;
         }
         let rows = region.rows.clone();
         self.scratch.fill(
             &kernel,
-            region.lines,
+            region.lines(),
             (w, h, rows),
             region.rule,
             self.clamp,

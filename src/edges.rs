@@ -99,13 +99,6 @@ impl Edges {
         &self.lines
     }
 
-    /// Move the clipped segments out, leaving an empty list with room for as many (so the
-    /// next region fills it without growing it step by step).
-    pub fn take_lines(&mut self) -> Vec<Line> {
-        let room = self.lines.len();
-        std::mem::replace(&mut self.lines, Vec::with_capacity(room))
-    }
-
     /// Whether there is nothing to draw.
     pub fn is_empty(&self) -> bool {
         self.lines.is_empty()

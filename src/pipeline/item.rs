@@ -44,20 +44,21 @@ impl Bands {
 /// What an item draws with.
 #[derive(Debug)]
 enum Geometry {
+    /// Nothing: the slot holds no item.
+    Nothing,
     /// A primitive the engine claims.
     Primitive(Primitive),
-    /// Clipped segments, grouped by band: those of band `bands.start + i` are
-    /// `lines[starts[i]..starts[i + 1]]` (in path order; a segment reaching several bands is
-    /// in each). An item that reaches few bands has one list for all (`starts == [0, n]`).
-    Lines {
-        lines: Vec<Line>,
-        starts: Vec<u32>,
-        /// The y extent of all the segments.
-        y_extent: Option<(f64, f64)>,
-    },
+    /// The clipped segments in `Prepared::edges`, one list for every band it reaches.
+    Lines,
+    /// The clipped segments filed by band: those of band `bands.start + i` are
+    /// `filed[starts[i]..starts[i + 1]]` (in path order; a segment reaching several bands is
+    /// in each).
+    Filed,
 }
 
-/// A draw item ready to be rasterised band by band.
+/// A draw item ready to be rasterised band by band. It is a slot: the pipeline keeps one per
+/// item of a chunk and refills it for the next chunk, so its buffers are allocated once and
+/// reused, never freed and faulted in again per item.
 #[derive(Debug)]
 pub(crate) struct Prepared {
     geometry: Geometry,
@@ -65,42 +66,105 @@ pub(crate) struct Prepared {
     pub color: Color,
     /// The bands it can write to.
     pub bands: Range<u32>,
+    /// The item's clipped segments.
+    edges: Edges,
+    /// Segments filed by band, and where each band's begin (see [`Geometry::Filed`]).
+    filed: Vec<Line>,
+    starts: Vec<u32>,
 }
 
 impl Prepared {
+    /// An empty slot for items on a `width × height` canvas.
+    pub fn new(width: u32, height: u32) -> Prepared {
+        Prepared {
+            geometry: Geometry::Nothing,
+            rule: FillRule::NonZero,
+            color: Color::BLACK,
+            bands: 0..0,
+            edges: Edges::new(width, height),
+            filed: Vec::new(),
+            starts: Vec::new(),
+        }
+    }
+
+    /// Hold no item.
+    pub fn clear(&mut self) {
+        self.geometry = Geometry::Nothing;
+        self.bands = 0..0;
+    }
+
     /// Outline, flatten, clip and file `shape` by band — or keep it whole as a primitive
-    /// when `engine` claims it. `edges` is scratch.
-    pub fn new(
+    /// when `engine` claims it.
+    pub fn prepare(
+        &mut self,
         shape: &Shape,
         transform: DAffine2,
         engine: &dyn CoverageEngine,
         bands: &Bands,
         tolerance: f64,
-        edges: &mut Edges,
-    ) -> Prepared {
-        let (w, h) = (edges.width(), edges.height());
+    ) {
+        self.color = shape.color;
         if let Some(primitive) = Primitive::recognise(&shape.path, &shape.style, transform)
             .filter(|p| engine.claims(p.kind()))
         {
             let (lo, hi) = primitive_y_range(&primitive);
-            return Prepared {
-                geometry: Geometry::Primitive(primitive),
-                rule: FillRule::NonZero,
-                color: shape.color,
-                bands: bands.reached(lo, hi),
-            };
+            self.geometry = Geometry::Primitive(primitive);
+            self.rule = FillRule::NonZero;
+            self.bands = bands.reached(lo, hi);
+            return;
         }
+        let (w, h) = (self.edges.width(), self.edges.height());
         let canvas = DVec2::new(w as f64, h as f64);
         let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
-        edges.reset(w, h);
-        flatten(&outline.path, tolerance, edges);
-        let (geometry, reached) = file_by_band(edges, bands);
-        Prepared {
-            geometry,
-            rule: outline.rule,
-            color: shape.color,
-            bands: reached,
+        self.edges.reset(w, h);
+        flatten(&outline.path, tolerance, &mut self.edges);
+        self.rule = outline.rule;
+        self.file_by_band(bands);
+    }
+
+    /// Find the bands the segments reach and, when they are many, file the segments by
+    /// band (counting sort: one pass to count, one to place).
+    fn file_by_band(&mut self, bands: &Bands) {
+        let Some((lo, hi)) = self.edges.y_range() else {
+            self.clear();
+            return;
+        };
+        let all = bands.reached(lo, hi);
+        self.bands = all.clone();
+        if all.len() <= UNFILED_BANDS {
+            self.geometry = Geometry::Lines;
+            return;
         }
+        let lines = self.edges.lines();
+        let reach = |l: &Line| bands.reached(l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
+        let starts = &mut self.starts;
+        starts.clear();
+        starts.resize(all.len() + 1, 0);
+        for l in lines {
+            for b in reach(l) {
+                starts[(b - all.start) as usize + 1] += 1;
+            }
+        }
+        for i in 1..starts.len() {
+            starts[i] += starts[i - 1];
+        }
+        // Place each segment at its band's next free slot, counting in `starts[i]` (which
+        // ends at band i + 1's start), then shift back.
+        self.filed.clear();
+        self.filed.resize(
+            starts[all.len()] as usize,
+            Line::new(DVec2::ZERO, DVec2::ZERO),
+        );
+        for l in lines {
+            for b in reach(l) {
+                let slot = &mut starts[(b - all.start) as usize];
+                self.filed[*slot as usize] = *l;
+                *slot += 1;
+            }
+        }
+        starts.rotate_right(1);
+        starts[0] = 0;
+        self.geometry = Geometry::Filed;
     }
 
     /// The item's coverage in band `b` (which it reaches), into `out`.
@@ -113,35 +177,40 @@ impl Prepared {
         out: &mut Coverage,
     ) {
         let rows = bands.rows_of(b);
-        match &self.geometry {
-            Geometry::Primitive(primitive) => engine.fill_primitive(
-                &PrimitiveRegion {
+        let height = bands.height;
+        let lines = match &self.geometry {
+            Geometry::Nothing => {
+                out.clear();
+                return;
+            }
+            Geometry::Primitive(primitive) => {
+                let region = PrimitiveRegion {
                     primitive: *primitive,
                     width,
-                    height: bands.height,
+                    height,
                     rows,
-                },
-                out,
-            ),
-            Geometry::Lines {
-                lines,
-                starts,
-                y_extent,
-            } => {
-                // One list for every band, or one per band.
-                let i = if starts.len() == 2 {
-                    0
-                } else {
-                    (b - self.bands.start) as usize
                 };
-                let lines = &lines[starts[i] as usize..starts[i + 1] as usize];
-                let region =
-                    FillRegion::part(lines, *y_extent, width, bands.height, self.rule, rows);
-                engine.fill(&region, out);
+                engine.fill_primitive(&region, out);
+                return;
             }
-        }
+            Geometry::Lines => self.edges.lines(),
+            Geometry::Filed => {
+                let i = (b - self.bands.start) as usize;
+                &self.filed[self.starts[i] as usize..self.starts[i + 1] as usize]
+            }
+        };
+        let extent = self.edges.y_range();
+        engine.fill(
+            &FillRegion::part(lines, extent, width, height, self.rule, rows),
+            out,
+        );
     }
 }
+
+/// Items reaching at most this many bands keep one list of segments for all of them: each
+/// band's engine passes over the segments outside its rows (a comparison or two each), which
+/// costs less than counting and copying them into bands.
+const UNFILED_BANDS: usize = 3;
 
 /// The y extent of a primitive, in device pixels.
 fn primitive_y_range(p: &Primitive) -> (f64, f64) {
@@ -154,63 +223,4 @@ fn primitive_y_range(p: &Primitive) -> (f64, f64) {
             (p0.y.min(p1.y) - reach, p0.y.max(p1.y) + reach)
         }
     }
-}
-
-/// Items reaching at most this many bands keep one list of segments for all of them: each
-/// band's engine passes over the segments outside its rows (a comparison or two each), which
-/// costs less than counting and copying them into bands.
-const UNFILED_BANDS: usize = 3;
-
-/// Take the segments out of `edges`, grouped by the bands each reaches (counting sort: one
-/// pass to count, one to place). Most items reach few bands: their segments are moved as one
-/// list, neither copied nor visited.
-fn file_by_band(edges: &mut Edges, bands: &Bands) -> (Geometry, Range<u32>) {
-    let Some((lo, hi)) = edges.y_range() else {
-        let geometry = Geometry::Lines {
-            lines: Vec::new(),
-            starts: vec![0, 0],
-            y_extent: None,
-        };
-        return (geometry, 0..0);
-    };
-    let all = bands.reached(lo, hi);
-    if all.len() <= UNFILED_BANDS {
-        let lines = edges.take_lines();
-        let starts = vec![0, lines.len() as u32];
-        let y_extent = Some((lo, hi));
-        let geometry = Geometry::Lines {
-            lines,
-            starts,
-            y_extent,
-        };
-        return (geometry, all);
-    }
-    let lines = edges.lines();
-    let reach = |l: &Line| bands.reached(l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
-    let mut starts = vec![0u32; all.len() + 1];
-    for l in lines {
-        for b in reach(l) {
-            starts[(b - all.start) as usize + 1] += 1;
-        }
-    }
-    for i in 1..starts.len() {
-        starts[i] += starts[i - 1];
-    }
-    let mut next = starts.clone();
-    let mut filed = vec![Line::new(DVec2::ZERO, DVec2::ZERO); starts[all.len()] as usize];
-    for l in lines {
-        for b in reach(l) {
-            let slot = &mut next[(b - all.start) as usize];
-            filed[*slot as usize] = *l;
-            *slot += 1;
-        }
-    }
-    (
-        Geometry::Lines {
-            lines: filed,
-            starts,
-            y_extent: Some((lo, hi)),
-        },
-        all,
-    )
 }

@@ -157,77 +157,63 @@ fn render_bands(
         .map(|(b, base)| Compositor::new(base, w, bands.rows_of(b as u32), options.color_space))
         .collect();
     let list = display_list(scene, scale);
-    let prepare = |edges: &mut Edges, command: &Command<'_>| match *command {
-        Command::Draw { shape, transform } => Some(Prepared::new(
-            shape,
-            transform,
-            engine,
-            &bands,
-            options.tolerance,
-            edges,
-        )),
-        _ => None,
+    let prepare = |slot: &mut Prepared, command: &Command<'_>| match *command {
+        Command::Draw { shape, transform } => {
+            slot.prepare(shape, transform, engine, &bands, options.tolerance)
+        }
+        _ => slot.clear(),
     };
+    // Composite band `b` of the items `chunk` (prepared in `slots`), in paint order.
     let composite = |scratch: &mut (Box<dyn CoverageEngine>, Coverage),
                      (b, compositor): (usize, &mut Compositor<'_>),
                      chunk: &[Command<'_>],
-                     prepared: &[Option<Prepared>]| {
+                     slots: &[Prepared]| {
         let (engine, coverage) = scratch;
         let b = b as u32;
-        for (command, item) in chunk.iter().zip(prepared) {
-            match (command, item) {
-                (Command::PushLayer, _) => compositor.push_layer(),
-                (Command::PopLayer(opacity), _) => compositor.pop_layer(*opacity),
-                (Command::Draw { .. }, Some(item)) if item.bands.contains(&b) => {
+        for (command, item) in chunk.iter().zip(slots) {
+            match command {
+                Command::PushLayer => compositor.push_layer(),
+                Command::PopLayer(opacity) => compositor.pop_layer(*opacity),
+                Command::Draw { .. } if item.bands.contains(&b) => {
                     item.coverage(b, &bands, w, &mut **engine, coverage);
                     compositor.fill(coverage, item.color);
                 }
-                _ => {}
+                Command::Draw { .. } => {}
             }
         }
     };
     let scratch = || (engine.fork(), Coverage::default());
-    if !parallel {
-        // One item at a time, through all the bands it reaches, while its segments are
-        // still in cache.
-        let mut edges = Edges::new(w, h);
-        let mut s = scratch();
-        for command in &list {
-            let prepared = [prepare(&mut edges, command)];
-            let one = std::slice::from_ref(command);
-            let reached = match &prepared[0] {
-                Some(item) => item.bands.clone(),
-                None => 0..compositors.len() as u32,
-            };
-            for b in reached {
-                let band = (b as usize, &mut compositors[b as usize]);
-                composite(&mut s, band, one, &prepared);
+    if parallel {
+        // One slot per item of a chunk, refilled chunk after chunk (their buffers reused).
+        let mut slots: Vec<Prepared> = Vec::new();
+        for chunk in list.chunks(CHUNK) {
+            if slots.len() < chunk.len() {
+                slots.resize_with(chunk.len(), || Prepared::new(w, h));
             }
-        }
-        for compositor in compositors {
-            compositor.finish();
-        }
-        return Ok(image);
-    }
-    for chunk in list.chunks(CHUNK) {
-        let prepared: Vec<Option<Prepared>> = if parallel {
+            let slots = &mut slots[..chunk.len()];
             chunk
                 .par_iter()
-                .map_init(|| Edges::new(w, h), prepare)
-                .collect()
-        } else {
-            let mut edges = Edges::new(w, h);
-            chunk.iter().map(|c| prepare(&mut edges, c)).collect()
-        };
-        if parallel {
+                .zip(slots.par_iter_mut())
+                .for_each(|(command, slot)| prepare(slot, command));
             compositors
                 .par_iter_mut()
                 .enumerate()
-                .for_each_init(scratch, |s, band| composite(s, band, chunk, &prepared));
-        } else {
-            let mut s = scratch();
-            for band in compositors.iter_mut().enumerate() {
-                composite(&mut s, band, chunk, &prepared);
+                .for_each_init(scratch, |s, band| composite(s, band, chunk, slots));
+        }
+    } else {
+        // One item at a time, through every band it reaches, while its segments are still
+        // in cache.
+        let mut slot = [Prepared::new(w, h)];
+        let mut s = scratch();
+        for command in &list {
+            prepare(&mut slot[0], command);
+            let reached = match command {
+                Command::Draw { .. } => slot[0].bands.clone(),
+                _ => 0..compositors.len() as u32,
+            };
+            for b in reached {
+                let band = (b as usize, &mut compositors[b as usize]);
+                composite(&mut s, band, std::slice::from_ref(command), &slot);
             }
         }
     }

@@ -6,8 +6,10 @@
 //! their own, which is then composited with the group's opacity as a whole (SVG semantics:
 //! overlaps inside the group do not show through each other).
 
+use crate::budget::Budget;
 use crate::coverage::Coverage;
 use crate::scene::Color;
+use crate::Result;
 use std::ops::Range;
 
 /// Where blending happens.
@@ -84,23 +86,34 @@ impl Dirty {
 /// A stack of layers over a band of rows of the canvas; layer 0 is the output.
 ///
 /// The compositor draws into rows `rows` of a `width`-wide image, whose pixels it borrows
-/// (`base`, row-major, `rows.len()` rows). Group layers cover the same band, are allocated
-/// once per nesting depth and reused; only the rectangle a layer's content touched is
-/// composited and cleared, so a group costs its own extent.
+/// (`base`, row-major, `rows.len()` rows). Group layers cover the same band and are
+/// allocated the first time something is drawn into them at their depth (a group that
+/// draws nothing in this band costs nothing here), charged to the render's budget, and
+/// reused; only the rectangle a layer's content touched is composited and cleared, so a
+/// group costs its own extent.
 #[derive(Debug)]
 pub struct Compositor<'a> {
     width: u32,
     rows: Range<u32>,
     space: ColorSpace,
     base: &'a mut [[f32; 4]],
+    /// The group layers by depth − 1; one not allocated yet is empty.
     layers: Vec<(Vec<[f32; 4]>, Dirty)>,
     depth: usize,
+    budget: &'a Budget,
 }
 
 impl<'a> Compositor<'a> {
     /// A compositor over the pixels `base` of rows `rows` of a `width`-wide canvas, which it
-    /// composites onto (start with transparent pixels for a new image).
-    pub fn new(base: &'a mut [[f32; 4]], width: u32, rows: Range<u32>, space: ColorSpace) -> Self {
+    /// composites onto (start with transparent pixels for a new image). Its group layers are
+    /// charged to `budget`.
+    pub fn new(
+        base: &'a mut [[f32; 4]],
+        width: u32,
+        rows: Range<u32>,
+        space: ColorSpace,
+        budget: &'a Budget,
+    ) -> Self {
         assert_eq!(base.len(), width as usize * rows.len(), "band size");
         Compositor {
             width,
@@ -109,35 +122,47 @@ impl<'a> Compositor<'a> {
             base,
             layers: Vec::new(),
             depth: 0,
+            budget,
         }
-    }
-
-    /// Bytes the group layers hold.
-    pub fn layer_bytes(&self) -> usize {
-        self.layers.iter().map(|(l, _)| l.len() * 16).sum()
-    }
-
-    /// Bytes one more layer would take (the band's size).
-    pub fn band_bytes(&self) -> usize {
-        self.base.len() * 16
     }
 
     /// Start a group layer.
     pub fn push_layer(&mut self) {
         self.depth += 1;
         if self.layers.len() < self.depth {
-            self.layers
-                .push((vec![[0.0; 4]; self.base.len()], Dirty::EMPTY));
+            self.layers.push((Vec::new(), Dirty::EMPTY));
         }
     }
 
+    /// The pixels and dirty rectangle of the layer at `depth` (≥ 1), allocated (and charged)
+    /// the first time.
+    fn layer(&mut self, depth: usize) -> Result<(&mut [[f32; 4]], &mut Dirty)> {
+        let (pixels, dirty) = &mut self.layers[depth - 1];
+        if pixels.is_empty() {
+            let bytes = std::mem::size_of_val(self.base);
+            self.budget.charge("a group layer", bytes as u64)?;
+            *pixels = vec![[0.0; 4]; self.base.len()];
+        }
+        Ok((&mut pixels[..], dirty))
+    }
+
     /// Composite the top layer onto the one below with `opacity`, and clear it.
-    pub fn pop_layer(&mut self, opacity: f32) {
+    pub fn pop_layer(&mut self, opacity: f32) -> Result<()> {
         assert!(self.depth > 0, "pop_layer without push_layer");
-        let (below, top) = self.layers.split_at_mut(self.depth - 1);
+        let depth = self.depth;
+        self.depth -= 1;
+        let drawn = self.layers[depth - 1].1;
+        if drawn.y0 >= drawn.y1 {
+            return Ok(());
+        }
+        // The layer below: allocated now if nothing was drawn into it yet.
+        if depth > 1 {
+            self.layer(depth - 1)?;
+        }
+        let (below, top) = self.layers.split_at_mut(depth - 1);
         let (src, dirty) = &mut top[0];
         let (dst, dst_dirty) = match below.last_mut() {
-            Some((layer, dirty)) if self.depth > 1 => (&mut layer[..], Some(dirty)),
+            Some((layer, dirty)) if depth > 1 => (&mut layer[..], Some(dirty)),
             _ => (&mut self.base[..], None),
         };
         let w = self.width as usize;
@@ -150,26 +175,27 @@ impl<'a> Compositor<'a> {
             }
         }
         if let Some(dst_dirty) = dst_dirty {
-            if dirty.y0 < dirty.y1 {
-                dst_dirty.add(dirty.x0, dirty.x1, dirty.y0);
-                dst_dirty.add(dirty.x0, dirty.x1, dirty.y1 - 1);
-            }
+            dst_dirty.add(dirty.x0, dirty.x1, dirty.y0);
+            dst_dirty.add(dirty.x0, dirty.x1, dirty.y1 - 1);
         }
         *dirty = Dirty::EMPTY;
-        self.depth -= 1;
+        Ok(())
     }
 
     /// Composite a solid colour through `coverage` (cells and spans in the compositor's
     /// rows, absolute y) onto the top layer.
-    pub fn fill(&mut self, coverage: &Coverage, color: Color) {
+    pub fn fill(&mut self, coverage: &Coverage, color: Color) -> Result<()> {
+        if coverage.cells.is_empty() && coverage.spans.is_empty() {
+            return Ok(());
+        }
         let paint = premultiplied(color, self.space);
         let w = self.width as usize;
         let y0 = self.rows.start;
         let (layer, dirty) = match self.depth {
             0 => (&mut self.base[..], None),
             d => {
-                let (layer, dirty) = &mut self.layers[d - 1];
-                (&mut layer[..], Some(dirty))
+                let (layer, dirty) = self.layer(d)?;
+                (layer, Some(dirty))
             }
         };
         for c in &coverage.cells {
@@ -195,18 +221,20 @@ impl<'a> Compositor<'a> {
                 dirty.add(s.x0, s.x1, s.y - y0);
             }
         }
+        Ok(())
     }
 
     /// Close any open layer and encode the band as sRGB.
-    pub fn finish(mut self) {
+    pub fn finish(mut self) -> Result<()> {
         while self.depth > 0 {
-            self.pop_layer(1.0);
+            self.pop_layer(1.0)?;
         }
         if self.space == ColorSpace::Linear {
             for p in self.base.iter_mut() {
                 *p = linear_to_srgb_premultiplied(*p);
             }
         }
+        Ok(())
     }
 }
 

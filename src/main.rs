@@ -62,8 +62,8 @@ enum Command {
         /// Write 16-bit PNG instead of 8-bit.
         #[arg(long)]
         png16: bool,
-        /// Memory budget for what the input makes us allocate (2GiB, 512MiB, 1e9 or bytes);
-        /// over it, the input is refused with an error.
+        /// Memory budget for what the input makes us allocate, when read and when rendered
+        /// (2GiB, 512MiB, 1e9 or bytes); over it, the input is refused with an error.
         #[arg(long, value_name = "BYTES", default_value = "2GiB", value_parser = parse_byte_size)]
         max_memory: u64,
         /// Largest input file read, in bytes: 1000000, 1e6, 64KiB, 256MiB, 2GiB, 5MB.
@@ -91,6 +91,10 @@ enum Command {
         /// Largest input file read, in bytes: 1000000, 1e6, 64KiB, 256MiB, 2GiB, 5MB.
         #[arg(long, value_name = "BYTES", default_value = DEFAULT_MAX_INPUT, value_parser = parse_byte_size)]
         max_input: u64,
+        /// Memory budget of reading each input and of each render (2GiB, 512MiB, 1e9 or
+        /// bytes); an input over it becomes an error row.
+        #[arg(long, value_name = "BYTES", default_value = "2GiB", value_parser = parse_byte_size)]
+        max_memory: u64,
         /// Output directory (created if missing).
         #[arg(short, long)]
         output: PathBuf,
@@ -196,9 +200,16 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                 } else {
                     ColorSpace::Srgb
                 },
+                max_memory,
             };
             let text = input.read_text()?;
-            let doc = prefilter::svg::parse_with(&text, &prefilter::Budget::new(max_memory))?;
+            let budget = prefilter::Budget::new(max_memory);
+            let doc = prefilter::svg::parse_with(&text, &budget)?;
+            // One budget for the whole run: the render gets what reading left.
+            let options = RenderOptions {
+                max_memory: budget.remaining(),
+                ..options
+            };
             if !doc.unsupported.is_empty() {
                 eprintln!(
                     "warning: not supported yet, skipped: {}",
@@ -214,6 +225,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
             runs,
             width,
             max_input,
+            max_memory,
             output,
         } => {
             let config = prefilter::report::Config {
@@ -222,6 +234,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
                 runs,
                 width,
                 max_input,
+                max_memory,
                 out_dir: output,
             };
             let rows = prefilter::report::run(&config)?;

@@ -146,6 +146,15 @@ impl Default for Limits {
     }
 }
 
+impl Limits {
+    /// The limits a render with `options` has: its memory budget.
+    pub fn of(options: &RenderOptions) -> Self {
+        Limits {
+            max_bytes: options.max_memory,
+        }
+    }
+}
+
 /// One draw item ready for tiny-skia: its outline in f32 and its paint.
 struct Item {
     path: sk::Path,
@@ -262,7 +271,7 @@ fn fill(pixmap: &mut sk::Pixmap, item: &Item, origin: (u32, u32)) {
 /// Render `scene` by filling our device-space outlines with tiny-skia, with the default
 /// [`Limits`].
 pub fn render_tiny_skia(scene: &Scene, options: &RenderOptions) -> Result<Image> {
-    render_tiny_skia_with(scene, options, &Limits::default())
+    render_tiny_skia_with(scene, options, &Limits::of(options))
 }
 
 /// Render `scene` by filling our device-space outlines with tiny-skia, one pixmap per open
@@ -480,7 +489,7 @@ fn draw_group(
 /// default [`Limits`]. See [`render_resvg_with`].
 #[cfg(feature = "svg")]
 pub fn render_resvg(svg_text: &str, scene: &Scene, options: &RenderOptions) -> Result<Image> {
-    render_resvg_with(svg_text, scene, options, &Limits::default())
+    render_resvg_with(svg_text, scene, options, &Limits::of(options))
 }
 
 /// Render SVG text with resvg at the canvas size `options` gives for `scene` (the same

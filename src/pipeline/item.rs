@@ -2,11 +2,13 @@
 //! segments filed by band.
 
 use super::display_list::outline;
+use crate::budget::Budget;
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, FillRegion, PrimitiveRegion};
-use crate::geometry::{flatten, FillRule, Line, Primitive};
+use crate::geometry::{flatten, FillRule, Line, LineSink, Primitive};
 use crate::scene::{Color, Shape};
+use crate::{Error, Result};
 use glam::{DAffine2, DVec2};
 use std::ops::Range;
 
@@ -71,6 +73,9 @@ pub(crate) struct Prepared {
     /// Segments filed by band, and where each band's begin (see [`Geometry::Filed`]).
     filed: Vec<Line>,
     starts: Vec<u32>,
+    /// Segments of `edges` and of `filed` charged to the render's budget so far.
+    granted: usize,
+    filed_granted: usize,
 }
 
 impl Prepared {
@@ -84,6 +89,8 @@ impl Prepared {
             edges: Edges::new(width, height),
             filed: Vec::new(),
             starts: Vec::new(),
+            granted: 0,
+            filed_granted: 0,
         }
     }
 
@@ -102,7 +109,8 @@ impl Prepared {
         engine: &dyn CoverageEngine,
         bands: &Bands,
         tolerance: f64,
-    ) {
+        budget: &Budget,
+    ) -> Result<()> {
         self.color = shape.color;
         if let Some(primitive) = Primitive::recognise(&shape.path, &shape.style, transform)
             .filter(|p| engine.claims(p.kind()))
@@ -111,29 +119,39 @@ impl Prepared {
             self.geometry = Geometry::Primitive(primitive);
             self.rule = FillRule::NonZero;
             self.bands = bands.reached(lo, hi);
-            return;
+            return Ok(());
         }
         let (w, h) = (self.edges.width(), self.edges.height());
         let canvas = DVec2::new(w as f64, h as f64);
         let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
         self.edges.reset(w, h);
-        flatten(&outline.path, tolerance, &mut self.edges);
+        let mut sink = Granted {
+            edges: &mut self.edges,
+            granted: &mut self.granted,
+            budget,
+            refused: None,
+        };
+        flatten(&outline.path, tolerance, &mut sink);
+        if let Some(refusal) = sink.refused {
+            self.clear();
+            return Err(refusal);
+        }
         self.rule = outline.rule;
-        self.file_by_band(bands);
+        self.file_by_band(bands, budget)
     }
 
     /// Find the bands the segments reach and, when they are many, file the segments by
     /// band (counting sort: one pass to count, one to place).
-    fn file_by_band(&mut self, bands: &Bands) {
+    fn file_by_band(&mut self, bands: &Bands, budget: &Budget) -> Result<()> {
         let Some((lo, hi)) = self.edges.y_range() else {
             self.clear();
-            return;
+            return Ok(());
         };
         let all = bands.reached(lo, hi);
         self.bands = all.clone();
         if all.len() <= UNFILED_BANDS {
             self.geometry = Geometry::Lines;
-            return;
+            return Ok(());
         }
         let lines = self.edges.lines();
         let reach = |l: &Line| bands.reached(l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
@@ -147,6 +165,16 @@ impl Prepared {
         }
         for i in 1..starts.len() {
             starts[i] += starts[i - 1];
+        }
+        let filed = starts[all.len()] as usize;
+        if filed > self.filed_granted {
+            // `resize` may double the capacity: charge two lines per line.
+            let more = (filed - self.filed_granted) * 2 * size_of::<Line>();
+            if let Err(refusal) = budget.charge("the segments filed by band", more as u64) {
+                self.clear();
+                return Err(refusal);
+            }
+            self.filed_granted = filed;
         }
         // Place each segment at its band's next free slot, counting in `starts[i]` (which
         // ends at band i + 1's start), then shift back.
@@ -165,6 +193,7 @@ impl Prepared {
         starts.rotate_right(1);
         starts[0] = 0;
         self.geometry = Geometry::Filed;
+        Ok(())
     }
 
     /// The item's coverage in band `b` (which it reaches), into `out`.
@@ -204,6 +233,45 @@ impl Prepared {
             &FillRegion::part(lines, extent, width, height, self.rule, rows),
             out,
         );
+    }
+}
+
+/// The first grant of segments to a slot; later grants double what it holds.
+const FIRST_GRANT: usize = 1 << 10;
+
+/// The sink flattening writes to: the slot's [`Edges`], which may grow only as far as the
+/// render's budget grants: [`FIRST_GRANT`] segments, then as many again as it holds each
+/// time it is full (so the charge stays within twice the need). Past a refusal it drops
+/// what comes and keeps the error.
+struct Granted<'a> {
+    edges: &'a mut Edges,
+    granted: &'a mut usize,
+    budget: &'a Budget,
+    refused: Option<Error>,
+}
+
+impl LineSink for Granted<'_> {
+    fn push_line(&mut self, line: Line) {
+        if self.refused.is_some() {
+            return;
+        }
+        // One pushed line adds a few clipped pieces at most, so checking before each push
+        // keeps the list within a grant (a few lines over at worst).
+        if self.edges.lines().len() >= *self.granted {
+            // The list's capacity may double past its length: charge two lines per line.
+            let more = (*self.granted).max(FIRST_GRANT);
+            let bytes = (more * 2 * size_of::<Line>()) as u64;
+            if let Err(refusal) = self.budget.charge("the flattened segments", bytes) {
+                self.refused = Some(refusal);
+                return;
+            }
+            *self.granted += more;
+        }
+        self.edges.push(line);
+    }
+
+    fn clip_rect(&self) -> Option<(DVec2, DVec2)> {
+        self.edges.clip_rect()
     }
 }
 

@@ -2,6 +2,7 @@
 //! stages each draw item goes through — primitive or outline (device transform, stroke),
 //! flatten, clip, coverage, composite — band by band.
 
+use crate::budget::{Budget, DEFAULT_MAX_MEMORY};
 use crate::composite::{Compositor, Image};
 use crate::coverage::Coverage;
 use crate::edges::Edges;
@@ -34,6 +35,10 @@ pub struct RenderOptions {
     pub tolerance: f64,
     /// Where blending happens.
     pub color_space: ColorSpace,
+    /// Bytes the render may allocate for what the scene makes it hold: the canvas, group
+    /// layers and the flattened segments of the items being drawn (see [`crate::budget`]).
+    /// Over it the render stops with [`Error::Budget`].
+    pub max_memory: u64,
 }
 
 impl Default for RenderOptions {
@@ -43,6 +48,7 @@ impl Default for RenderOptions {
             zoom: None,
             tolerance: DEFAULT_TOLERANCE,
             color_space: ColorSpace::Srgb,
+            max_memory: DEFAULT_MAX_MEMORY,
         }
     }
 }
@@ -106,8 +112,8 @@ fn check_tolerance(t: f64) -> Result<()> {
 /// cache while its items are composited.
 pub const BAND_ROWS: u32 = 32;
 
-/// Draw items prepared together before they are composited band by band: bounds the
-/// segments held at once.
+/// Draw items prepared together before they are composited band by band. Two chunks are
+/// held at once (one composited while the next is prepared): this bounds the segments held.
 const CHUNK: usize = 256;
 
 /// Render `scene` with `engine` on the calling thread.
@@ -144,6 +150,8 @@ fn render_bands(
     use rayon::prelude::*;
     check_tolerance(options.tolerance)?;
     let (w, h, scale) = canvas_size(scene, options)?;
+    let budget = Budget::new(options.max_memory);
+    budget.charge("the canvas", w as u64 * h as u64 * 16)?;
     let mut image = Image::new(w, h);
     let bands = Bands {
         rows: BAND_ROWS,
@@ -154,51 +162,78 @@ fn render_bands(
         .data
         .chunks_mut((BAND_ROWS * w) as usize)
         .enumerate()
-        .map(|(b, base)| Compositor::new(base, w, bands.rows_of(b as u32), options.color_space))
+        .map(|(b, base)| {
+            let rows = bands.rows_of(b as u32);
+            Compositor::new(base, w, rows, options.color_space, &budget)
+        })
         .collect();
     let list = display_list(scene, scale);
     let prepare = |slot: &mut Prepared, command: &Command<'_>| match *command {
         Command::Draw { shape, transform } => {
-            slot.prepare(shape, transform, engine, &bands, options.tolerance)
+            slot.prepare(shape, transform, engine, &bands, options.tolerance, &budget)
         }
-        _ => slot.clear(),
+        _ => {
+            slot.clear();
+            Ok(())
+        }
     };
     // Composite band `b` of the items `chunk` (prepared in `slots`), in paint order.
     let composite = |scratch: &mut (Box<dyn CoverageEngine>, Coverage),
                      (b, compositor): (usize, &mut Compositor<'_>),
                      chunk: &[Command<'_>],
-                     slots: &[Prepared]| {
+                     slots: &[Prepared]|
+     -> Result<()> {
         let (engine, coverage) = scratch;
         let b = b as u32;
         for (command, item) in chunk.iter().zip(slots) {
             match command {
                 Command::PushLayer => compositor.push_layer(),
-                Command::PopLayer(opacity) => compositor.pop_layer(*opacity),
+                Command::PopLayer(opacity) => compositor.pop_layer(*opacity)?,
                 Command::Draw { .. } if item.bands.contains(&b) => {
                     item.coverage(b, &bands, w, &mut **engine, coverage);
-                    compositor.fill(coverage, item.color);
+                    compositor.fill(coverage, item.color)?;
                 }
                 Command::Draw { .. } => {}
             }
         }
+        Ok(())
     };
     let scratch = || (engine.fork(), Coverage::default());
     if parallel {
         // One slot per item of a chunk, refilled chunk after chunk (their buffers reused).
-        let mut slots: Vec<Prepared> = Vec::new();
-        for chunk in list.chunks(CHUNK) {
+        // While the bands composite one chunk, the next is prepared: threads a chunk's bands
+        // leave idle (its items may all lie in a few bands) outline and flatten meanwhile.
+        let fill_slots = |slots: &mut Vec<Prepared>, chunk: &[Command<'_>]| {
             if slots.len() < chunk.len() {
                 slots.resize_with(chunk.len(), || Prepared::new(w, h));
             }
-            let slots = &mut slots[..chunk.len()];
             chunk
                 .par_iter()
-                .zip(slots.par_iter_mut())
-                .for_each(|(command, slot)| prepare(slot, command));
-            compositors
-                .par_iter_mut()
-                .enumerate()
-                .for_each_init(scratch, |s, band| composite(s, band, chunk, slots));
+                .zip(slots[..chunk.len()].par_iter_mut())
+                .try_for_each(|(command, slot)| prepare(slot, command))
+        };
+        let chunks: Vec<&[Command<'_>]> = list.chunks(CHUNK).collect();
+        let (mut current, mut next) = (Vec::new(), Vec::new());
+        if let Some(first) = chunks.first() {
+            fill_slots(&mut current, first)?;
+        }
+        for (i, chunk) in chunks.iter().enumerate() {
+            let slots = &current[..chunk.len()];
+            let (composited, prepared) = rayon::join(
+                || {
+                    compositors
+                        .par_iter_mut()
+                        .enumerate()
+                        .try_for_each_init(scratch, |s, band| composite(s, band, chunk, slots))
+                },
+                || match chunks.get(i + 1) {
+                    Some(following) => fill_slots(&mut next, following),
+                    None => Ok(()),
+                },
+            );
+            composited?;
+            prepared?;
+            std::mem::swap(&mut current, &mut next);
         }
     } else {
         // One item at a time, through every band it reaches, while its segments are still
@@ -206,19 +241,19 @@ fn render_bands(
         let mut slot = [Prepared::new(w, h)];
         let mut s = scratch();
         for command in &list {
-            prepare(&mut slot[0], command);
+            prepare(&mut slot[0], command)?;
             let reached = match command {
                 Command::Draw { .. } => slot[0].bands.clone(),
                 _ => 0..compositors.len() as u32,
             };
             for b in reached {
                 let band = (b as usize, &mut compositors[b as usize]);
-                composite(&mut s, band, std::slice::from_ref(command), &slot);
+                composite(&mut s, band, std::slice::from_ref(command), &slot)?;
             }
         }
     }
     for compositor in compositors {
-        compositor.finish();
+        compositor.finish()?;
     }
     Ok(image)
 }

@@ -64,6 +64,8 @@ pub struct Config {
     pub width: Option<u32>,
     /// The largest input file read, in bytes (see [`crate::input`]).
     pub max_input: u64,
+    /// The memory budget of each input's reading and of each render (see [`crate::budget`]).
+    pub max_memory: u64,
     /// Where report.csv, report.md and report.svg go.
     pub out_dir: PathBuf,
 }
@@ -227,6 +229,7 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
         zoom: None,
         tolerance: DEFAULT_TOLERANCE,
         color_space: ColorSpace::Srgb,
+        max_memory: config.max_memory,
     };
     let paths = input_paths(&config.inputs)?;
     let dir = &config.out_dir;
@@ -464,8 +467,9 @@ fn input_paths(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 /// Read and parse one input (at most `max_input` bytes) and check its canvas.
 fn read_input(path: &Path, stem: &str, max_input: u64, options: &RenderOptions) -> Result<Input> {
     let text = crate::input::read_svg_text(path, max_input)?;
-    let doc =
-        crate::svg::parse(&text).map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+    let budget = crate::Budget::new(options.max_memory);
+    let doc = crate::svg::parse_with(&text, &budget)
+        .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
     if !doc.unsupported.is_empty() {
         eprintln!(
             "warning: {}: not supported yet, skipped: {}",

@@ -800,3 +800,62 @@ fn entity_declarations_are_read_as_the_parser_reads_them() {
     let doc = parse_with(&text, &Budget::new(64 << 20)).unwrap();
     assert!(doc.scene.shapes().is_empty());
 }
+
+// ---------------------------------------------------------------------------------------
+// The render's budget: what flattening and layers take is charged too.
+
+/// `n` arcs pairs drawing circles of radius 4000 px on an 8192² canvas in one path: 40 bytes
+/// each in the file, about 4,500 segments each once flattened at 1/1024 px.
+fn flattening_bomb(n: usize) -> String {
+    let d: String = (0..n)
+        .map(|i| {
+            format!(
+                "M{} 4096a4000 4000 0 1 0 8000 0a4000 4000 0 1 0 -8000 0",
+                96 + i % 7
+            )
+        })
+        .collect();
+    svg(8192, 8192, &format!("<path fill-rule='evenodd' d='{d}'/>"))
+}
+
+#[test]
+fn flattening_a_small_file_into_billions_of_bytes_is_refused() {
+    // 2.7 MB of path data, 2.2·10⁸ segments (7 GB) once flattened: the reader's budget
+    // passes it, the render's refuses it.
+    let o = render("flattening-bomb", &flattening_bomb(50_000), &[]);
+    o.over_memory_budget("the flattened segments", "50,000 large circles");
+}
+
+#[test]
+fn nested_group_layers_on_a_large_canvas_fit_the_budget() {
+    // 20 nested opacity groups around a small square on an 8192² canvas: canvas-sized
+    // layers would take 20 GiB; layers of the bands the square lies in take 40 MiB.
+    let mut body = String::from("<rect x='8' y='8' width='16' height='16'/>");
+    for _ in 0..20 {
+        body = format!("<g opacity='0.5'>{body}</g>");
+    }
+    let text = svg(8192, 8192, &body);
+    let dir = run::scratch("hostile-reader", "nested-layers-8192");
+    let input = dir.join("in.svg");
+    std::fs::write(&input, text).unwrap();
+    // PNG keeps the output small; the square's value is checked at a lower zoom below.
+    let out = dir.join("out.png");
+    let r = run::render(&input, &out, &[]);
+    assert!(!r.timed_out, "killed after {:?}", r.elapsed);
+    assert_eq!(r.status, Some(0), "stderr: {}", r.stderr);
+    assert!(out.exists());
+    let o = render("nested-layers-small", &svg(64, 64, &body), &[]);
+    let want = 0.5f64.powi(20);
+    assert_alpha(
+        &o,
+        |x, y| {
+            if (8..24).contains(&x) && (8..24).contains(&y) {
+                want
+            } else {
+                0.0
+            }
+        },
+        1e-9,
+        "20 nested groups of opacity ½",
+    );
+}

@@ -19,6 +19,7 @@ mod hostile_reference;
 mod metrics;
 mod point_engine;
 mod properties;
+mod render_budget;
 mod report;
 mod resvg_suite;
 mod stress;

@@ -10,9 +10,12 @@
 //! Split points are computed from the segment's own end points (never by stepping), and a
 //! split on a boundary lands exactly on it, so the pieces of one segment join without gaps.
 
+use crate::budget::Budget;
 use crate::geometry::{x_at, y_at};
 pub use crate::geometry::{Line, LineSink};
+use crate::Error;
 use glam::DVec2;
+use std::sync::Arc;
 
 /// Beyond this coordinate magnitude (px) a segment is halved before it is clipped: f64's step
 /// there is 1.5e-8 px.
@@ -33,6 +36,11 @@ impl LineSink for Edges {
 }
 
 /// The clipped edges of one fill region on a `width × height` canvas.
+///
+/// With a budget ([`Edges::with_budget`]) the list of segments grows only as far as the
+/// budget allows: each growth of its allocation (doubling, from 1024 segments) is charged
+/// first; once refused, further segments are dropped and [`Edges::take_refusal`] returns the
+/// error. The segments kept so far stay valid (the caller abandons them).
 #[derive(Clone, Debug, Default)]
 pub struct Edges {
     width: u32,
@@ -41,6 +49,8 @@ pub struct Edges {
     /// The y extent of `lines`, kept as they are pushed.
     y_min: f64,
     y_max: f64,
+    budget: Option<Arc<Budget>>,
+    refusal: Option<Error>,
 }
 
 impl Edges {
@@ -52,7 +62,23 @@ impl Edges {
             lines: Vec::new(),
             y_min: f64::INFINITY,
             y_max: f64::NEG_INFINITY,
+            budget: None,
+            refusal: None,
         }
+    }
+
+    /// No edges, for a canvas of the given size, whose list of segments is charged to
+    /// `budget` as it grows.
+    pub fn with_budget(width: u32, height: u32, budget: Arc<Budget>) -> Self {
+        Edges {
+            budget: Some(budget),
+            ..Edges::new(width, height)
+        }
+    }
+
+    /// The budget's refusal, if a segment was dropped because the list could not grow.
+    pub fn take_refusal(&mut self) -> Option<Error> {
+        self.refusal.take()
     }
 
     /// Remove every edge and set the canvas size, keeping the allocation.
@@ -62,6 +88,7 @@ impl Edges {
         self.lines.clear();
         self.y_min = f64::INFINITY;
         self.y_max = f64::NEG_INFINITY;
+        self.refusal = None;
     }
 
     /// The smallest and largest y of any segment, or `None` when there are none.
@@ -72,6 +99,9 @@ impl Edges {
     /// Append a segment that lies inside the canvas.
     #[inline]
     fn keep(&mut self, line: Line) {
+        if self.lines.len() == self.lines.capacity() && !self.grow() {
+            return;
+        }
         // Both ends are finite here: plain comparisons, no NaN handling.
         for y in [line.p0.y, line.p1.y] {
             if y < self.y_min {
@@ -82,6 +112,25 @@ impl Edges {
             }
         }
         self.lines.push(line);
+    }
+
+    /// Make room for more segments (double, at least 1024), charging the budget first.
+    /// Returns whether there is room.
+    #[cold]
+    fn grow(&mut self) -> bool {
+        if self.refusal.is_some() {
+            return false;
+        }
+        let more = self.lines.capacity().max(1024);
+        if let Some(budget) = &self.budget {
+            let bytes = (more * size_of::<Line>()) as u64;
+            if let Err(refusal) = budget.charge("the flattened segments", bytes) {
+                self.refusal = Some(refusal);
+                return false;
+            }
+        }
+        self.lines.reserve_exact(more);
+        true
     }
 
     /// Canvas width in pixels.

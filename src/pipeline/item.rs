@@ -6,11 +6,12 @@ use crate::budget::Budget;
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, FillRegion, PrimitiveRegion};
-use crate::geometry::{flatten, FillRule, Line, LineSink, Primitive};
+use crate::geometry::{flatten, FillRule, Line, Primitive};
 use crate::scene::{Color, Shape};
-use crate::{Error, Result};
+use crate::Result;
 use glam::{DAffine2, DVec2};
 use std::ops::Range;
+use std::sync::Arc;
 
 /// The bands of `rows` pixel rows a canvas is cut into.
 #[derive(Clone, Copy, Debug)]
@@ -73,24 +74,20 @@ pub(crate) struct Prepared {
     /// Segments filed by band, and where each band's begin (see [`Geometry::Filed`]).
     filed: Vec<Line>,
     starts: Vec<u32>,
-    /// Segments of `edges` and of `filed` charged to the render's budget so far.
-    granted: usize,
-    filed_granted: usize,
 }
 
 impl Prepared {
-    /// An empty slot for items on a `width × height` canvas.
-    pub fn new(width: u32, height: u32) -> Prepared {
+    /// An empty slot for items on a `width × height` canvas, whose buffers are charged to
+    /// `budget`.
+    pub fn new(width: u32, height: u32, budget: &Arc<Budget>) -> Prepared {
         Prepared {
             geometry: Geometry::Nothing,
             rule: FillRule::NonZero,
             color: Color::BLACK,
             bands: 0..0,
-            edges: Edges::new(width, height),
+            edges: Edges::with_budget(width, height, budget.clone()),
             filed: Vec::new(),
             starts: Vec::new(),
-            granted: 0,
-            filed_granted: 0,
         }
     }
 
@@ -125,14 +122,8 @@ impl Prepared {
         let canvas = DVec2::new(w as f64, h as f64);
         let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
         self.edges.reset(w, h);
-        let mut sink = Granted {
-            edges: &mut self.edges,
-            granted: &mut self.granted,
-            budget,
-            refused: None,
-        };
-        flatten(&outline.path, tolerance, &mut sink);
-        if let Some(refusal) = sink.refused {
+        flatten(&outline.path, tolerance, &mut self.edges);
+        if let Some(refusal) = self.edges.take_refusal() {
             self.clear();
             return Err(refusal);
         }
@@ -167,14 +158,14 @@ impl Prepared {
             starts[i] += starts[i - 1];
         }
         let filed = starts[all.len()] as usize;
-        if filed > self.filed_granted {
-            // `resize` may double the capacity: charge two lines per line.
-            let more = (filed - self.filed_granted) * 2 * size_of::<Line>();
-            if let Err(refusal) = budget.charge("the segments filed by band", more as u64) {
+        if filed > self.filed.capacity() {
+            let more = filed - self.filed.len();
+            let bytes = (filed - self.filed.capacity()) * size_of::<Line>();
+            if let Err(refusal) = budget.charge("the segments filed by band", bytes as u64) {
                 self.clear();
                 return Err(refusal);
             }
-            self.filed_granted = filed;
+            self.filed.reserve_exact(more);
         }
         // Place each segment at its band's next free slot, counting in `starts[i]` (which
         // ends at band i + 1's start), then shift back.
@@ -233,45 +224,6 @@ impl Prepared {
             &FillRegion::part(lines, extent, width, height, self.rule, rows),
             out,
         );
-    }
-}
-
-/// The first grant of segments to a slot; later grants double what it holds.
-const FIRST_GRANT: usize = 1 << 10;
-
-/// The sink flattening writes to: the slot's [`Edges`], which may grow only as far as the
-/// render's budget grants: [`FIRST_GRANT`] segments, then as many again as it holds each
-/// time it is full (so the charge stays within twice the need). Past a refusal it drops
-/// what comes and keeps the error.
-struct Granted<'a> {
-    edges: &'a mut Edges,
-    granted: &'a mut usize,
-    budget: &'a Budget,
-    refused: Option<Error>,
-}
-
-impl LineSink for Granted<'_> {
-    fn push_line(&mut self, line: Line) {
-        if self.refused.is_some() {
-            return;
-        }
-        // One pushed line adds a few clipped pieces at most, so checking before each push
-        // keeps the list within a grant (a few lines over at worst).
-        if self.edges.lines().len() >= *self.granted {
-            // The list's capacity may double past its length: charge two lines per line.
-            let more = (*self.granted).max(FIRST_GRANT);
-            let bytes = (more * 2 * size_of::<Line>()) as u64;
-            if let Err(refusal) = self.budget.charge("the flattened segments", bytes) {
-                self.refused = Some(refusal);
-                return;
-            }
-            *self.granted += more;
-        }
-        self.edges.push(line);
-    }
-
-    fn clip_rect(&self) -> Option<(DVec2, DVec2)> {
-        self.edges.clip_rect()
     }
 }
 

@@ -11,6 +11,7 @@ use crate::geometry::{flatten, FillRule, Path, DEFAULT_TOLERANCE};
 use crate::scene::Scene;
 use crate::{ColorSpace, Error, Result};
 use item::{Bands, Prepared};
+use std::sync::Arc;
 
 mod display_list;
 mod item;
@@ -150,7 +151,7 @@ fn render_bands(
     use rayon::prelude::*;
     check_tolerance(options.tolerance)?;
     let (w, h, scale) = canvas_size(scene, options)?;
-    let budget = Budget::new(options.max_memory);
+    let budget = Arc::new(Budget::new(options.max_memory));
     budget.charge("the canvas", w as u64 * h as u64 * 16)?;
     let mut image = Image::new(w, h);
     let bands = Bands {
@@ -205,7 +206,7 @@ fn render_bands(
         // leave idle (its items may all lie in a few bands) outline and flatten meanwhile.
         let fill_slots = |slots: &mut Vec<Prepared>, chunk: &[Command<'_>]| {
             if slots.len() < chunk.len() {
-                slots.resize_with(chunk.len(), || Prepared::new(w, h));
+                slots.resize_with(chunk.len(), || Prepared::new(w, h, &budget));
             }
             chunk
                 .par_iter()
@@ -238,7 +239,7 @@ fn render_bands(
     } else {
         // One item at a time, through every band it reaches, while its segments are still
         // in cache.
-        let mut slot = [Prepared::new(w, h)];
+        let mut slot = [Prepared::new(w, h, &budget)];
         let mut s = scratch();
         for command in &list {
             prepare(&mut slot[0], command)?;

@@ -149,6 +149,7 @@ impl CoverageEngine for ExactEngine {
             width: region.width,
             current: None,
             last_end: DVec2::NAN,
+            contour_end: DVec2::NAN,
             contour_start: None,
         };
         for line in region.lines() {
@@ -279,6 +280,9 @@ struct Walk<'a> {
     current: Option<(u32, Visit)>,
     /// End of the last piece, in device coordinates, to tell whether the next one joins it.
     last_end: DVec2,
+    /// End of the last segment, in or out of the band: the next segment continues the
+    /// contour when it starts there.
+    contour_end: DVec2,
     /// The first piece of the current contour: its index, start point and pixel.
     contour_start: Option<(u32, DVec2, u32, u32)>,
 }
@@ -287,13 +291,16 @@ impl Walk<'_> {
     /// Cut `line` at row boundaries, in its direction of travel.
     fn line(&mut self, line: &Line) {
         let (p0, p1) = (line.p0, line.p1);
-        if p0 != self.last_end {
+        if p0 != self.contour_end {
             self.close_contour();
-        } else if let Some((row, visit)) = self.current.as_mut() {
-            // Most segments are shorter than a pixel: one that stays in the pixel of the
-            // piece it continues extends that visit. (A piece along the pixel's bottom or
-            // right side may land here rather than in the next pixel; it changes neither
-            // the area nor the winding carried on.)
+        }
+        self.contour_end = p1;
+        // Most segments are shorter than a pixel: one that continues the last piece and
+        // stays in its pixel extends that visit. (A piece along the pixel's bottom or right
+        // side may land here rather than in the next pixel; it changes neither the area nor
+        // the winding carried on.)
+        let last_end = self.last_end;
+        if let Some((row, visit)) = self.current.as_mut().filter(|_| p0 == last_end) {
             let origin = DVec2::new(visit.x as f64, *row as f64);
             let q = p1 - origin;
             if (0.0..=1.0).contains(&q.x) && (0.0..=1.0).contains(&q.y) {

@@ -58,4 +58,6 @@ pub use geometry::{
 };
 pub use methods::{render, render_document, Method};
 pub use pipeline::{RenderOptions, MAX_CANVAS_PIXELS};
+#[cfg(feature = "tiny-skia")]
+pub use pixmap::{FillExact, Unsupported};
 pub use scene::{Color, ElementKind, Group, Node, Scene, Shape};

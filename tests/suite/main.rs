@@ -16,6 +16,7 @@ mod hostile_files;
 mod hostile_input;
 mod hostile_reader;
 mod hostile_reference;
+mod interop;
 mod metrics;
 mod point_engine;
 mod properties;

@@ -364,8 +364,10 @@ fn what_is_not_drawn_exactly_is_refused_and_leaves_the_pixels() {
         id,
     )
     .unwrap();
-    let mut shaded = sk::Paint::default();
-    shaded.shader = gradient;
+    let shaded = sk::Paint {
+        shader: gradient,
+        ..sk::Paint::default()
+    };
     assert_eq!(
         p.fill_path_exact(&path, &shaded, rule, id, None),
         Err(Unsupported::Shader)
@@ -458,8 +460,11 @@ fn a_tiny_skia_pixmap_is_drawn_in_place() {
     assert_eq!(skp.pixel(5, 5).unwrap().alpha(), 0);
     // Through tiny-skia's borrowed view too.
     let mut m = skp.as_mut();
-    let view = PixmapMut::try_from(&mut m).unwrap();
-    drop(view);
+    let mut view = PixmapMut::try_from(&mut m).unwrap();
+    let square = Path::rect(6.0, 6.0, 2.0, 2.0);
+    let rule = FillRule::NonZero;
+    Rasterizer::new().fill_path(&mut view, &square, Color::BLACK, rule, DAffine2::IDENTITY);
+    assert_eq!(skp.pixel(7, 7).unwrap().alpha(), 255);
 }
 
 #[test]

@@ -78,6 +78,22 @@ impl Primitive {
     pub fn recognise(path: &Path, style: &Style, transform: DAffine2) -> Option<Primitive> {
         match style {
             Style::Fill(_) => {
+                // A rectangle is lines only and a circle cubics only, after one move: a path
+                // that mixes them, or has quadratics or several moves, is neither, and need
+                // not be transformed to be told apart.
+                let (mut lines, mut cubics, mut moves) = (false, false, 0);
+                for el in path.elements() {
+                    match el {
+                        PathEl::MoveTo(_) => moves += 1,
+                        PathEl::LineTo(_) => lines = true,
+                        PathEl::CubicTo(..) => cubics = true,
+                        PathEl::QuadTo(..) => return None,
+                        PathEl::Close => {}
+                    }
+                }
+                if moves != 1 || (lines && cubics) {
+                    return None;
+                }
                 let device = path.transformed(&transform);
                 if let Some((min, max)) = rect_of(&device) {
                     return Some(Primitive::Rect { min, max });

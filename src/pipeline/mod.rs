@@ -11,7 +11,7 @@ use crate::geometry::{flatten, FillRule, Path, DEFAULT_TOLERANCE};
 use crate::scene::Scene;
 use crate::{ColorSpace, Error, Result};
 use item::{Bands, Prepared};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 mod display_list;
 mod item;
@@ -201,6 +201,23 @@ fn render_bands(
     };
     let scratch = || (engine.fork(), Coverage::default());
     if parallel {
+        // Each thread of the pool keeps one engine copy and one coverage buffer for the
+        // whole render (their buffers grow once, not per chunk). Only the thread of that
+        // index takes its lock, and never waits for it: should an engine ever run rayon work
+        // inside `fill` and this thread steal another band meanwhile, that band finds the
+        // lock taken and uses a fresh copy instead of deadlocking.
+        let per_thread: Vec<Mutex<_>> = (0..rayon::current_num_threads())
+            .map(|_| Mutex::new(scratch()))
+            .collect();
+        let composite_band =
+            |band: (usize, &mut Compositor<'_>), chunk: &[Command<'_>], slots: &[Prepared]| {
+                let own =
+                    rayon::current_thread_index().and_then(|i| per_thread.get(i)?.try_lock().ok());
+                match own {
+                    Some(mut own) => composite(&mut own, band, chunk, slots),
+                    None => composite(&mut scratch(), band, chunk, slots),
+                }
+            };
         // One slot per item of a chunk, refilled chunk after chunk (their buffers reused).
         // While the bands composite one chunk, the next is prepared: threads a chunk's bands
         // leave idle (its items may all lie in a few bands) outline and flatten meanwhile.
@@ -225,7 +242,7 @@ fn render_bands(
                     compositors
                         .par_iter_mut()
                         .enumerate()
-                        .try_for_each_init(scratch, |s, band| composite(s, band, chunk, slots))
+                        .try_for_each(|band| composite_band(band, chunk, slots))
                 },
                 || match chunks.get(i + 1) {
                     Some(following) => fill_slots(&mut next, following),

@@ -38,7 +38,7 @@ impl LineSink for Edges {
 /// The clipped edges of one fill region on a `width × height` canvas.
 ///
 /// With a budget ([`Edges::with_budget`]) the list of segments grows only as far as the
-/// budget allows: each growth of its allocation (doubling, from 1024 segments) is charged
+/// budget allows: each growth of its allocation (doubling, from 64 segments) is charged
 /// first; once refused, further segments are dropped and [`Edges::take_refusal`] returns the
 /// error. The segments kept so far stay valid (the caller abandons them).
 #[derive(Clone, Debug, Default)]
@@ -114,14 +114,14 @@ impl Edges {
         self.lines.push(line);
     }
 
-    /// Make room for more segments (double, at least 1024), charging the budget first.
+    /// Make room for more segments (double, at least 64), charging the budget first.
     /// Returns whether there is room.
     #[cold]
     fn grow(&mut self) -> bool {
         if self.refusal.is_some() {
             return false;
         }
-        let more = self.lines.capacity().max(1024);
+        let more = self.lines.capacity().max(64);
         if let Some(budget) = &self.budget {
             let bytes = (more * size_of::<Line>()) as u64;
             if let Err(refusal) = budget.charge("the flattened segments", bytes) {

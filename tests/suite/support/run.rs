@@ -34,6 +34,8 @@ pub struct Run {
     pub stderr: String,
     pub timed_out: bool,
     pub elapsed: Duration,
+    /// Peak resident memory of the binary in KiB, where the platform reports it.
+    pub peak_kib: Option<u64>,
 }
 
 impl Run {
@@ -54,6 +56,11 @@ pub struct Running {
     stdout: std::thread::JoinHandle<String>,
     stderr: std::thread::JoinHandle<String>,
     start: Instant,
+    args: Vec<OsString>,
+    /// Exit status and peak KiB, once reaped.
+    ended: Option<(Option<i32>, Option<u64>)>,
+    /// The largest resident size seen so far, in KiB.
+    peak_kib: Option<u64>,
 }
 
 /// Start the binary with `args` and extra environment `envs`, under the address-space limit;
@@ -111,6 +118,9 @@ pub fn spawn(args: &[OsString], envs: &[(&str, &str)]) -> Running {
         stdout,
         stderr,
         start,
+        args: args.to_vec(),
+        ended: None,
+        peak_kib: None,
     }
 }
 
@@ -120,32 +130,91 @@ impl Running {
         self.child.id()
     }
 
-    /// Whether it has ended (without reaping it).
+    /// Whether it has ended (its status is kept for [`Running::wait`]).
     pub fn has_ended(&mut self) -> bool {
-        self.child.try_wait().expect("wait for prefilter").is_some()
+        if self.ended.is_none() {
+            self.ended = self.reap();
+        }
+        self.ended.is_some()
     }
 
     /// Wait for the end, killing the process after `timeout` from its start.
     pub fn wait(mut self, timeout: Duration) -> Run {
         let mut timed_out = false;
-        let status = loop {
-            if let Some(s) = self.child.try_wait().expect("wait for prefilter") {
-                break s;
+        let (status, peak_kib) = loop {
+            if let Some(ended) = self.ended.take().or_else(|| self.reap()) {
+                break ended;
             }
             if self.start.elapsed() > timeout {
                 timed_out = true;
                 let _ = self.child.kill();
-                break self.child.wait().expect("wait for killed prefilter");
+                let status = self.child.wait().expect("wait for killed prefilter");
+                break (status.code(), None);
             }
             std::thread::sleep(Duration::from_millis(5));
         };
-        Run {
-            status: status.code(),
+        let run = Run {
+            status,
             stdout: self.stdout.join().unwrap_or_default(),
             stderr: self.stderr.join().unwrap_or_default(),
             timed_out,
             elapsed: self.start.elapsed(),
+            peak_kib,
+        };
+        log(&self.args, &run);
+        run
+    }
+
+    /// The exit status and peak memory, once it has ended. The peak is the largest
+    /// `VmHWM` (the high-water mark of the binary's own memory map, which starts afresh at
+    /// exec) seen while polling, so a peak in the last few milliseconds can be missed.
+    /// (`wait4`'s `ru_maxrss` would count the test runner's pages the child had before exec.)
+    fn reap(&mut self) -> Option<(Option<i32>, Option<u64>)> {
+        if let Some(kib) = high_water_kib(self.child.id()) {
+            self.peak_kib = Some(self.peak_kib.unwrap_or(0).max(kib));
         }
+        let status = self.child.try_wait().expect("wait for prefilter")?;
+        Some((status.code(), self.peak_kib))
+    }
+}
+
+/// `VmHWM` of process `pid` in KiB, where /proc tells it.
+fn high_water_kib(pid: u32) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// With `PREFILTER_RUN_LOG=FILE`, every run appends one tab-separated line to FILE: its
+/// arguments, exit status, milliseconds, peak KiB and first stderr line — the table of the
+/// hostile cases is made from it.
+fn log(args: &[OsString], run: &Run) {
+    let Some(path) = std::env::var_os("PREFILTER_RUN_LOG") else {
+        return;
+    };
+    let args: Vec<String> = args
+        .iter()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let line = format!(
+        "{}\t{}\t{}\t{}\t{}\n",
+        args.join(" "),
+        match (run.timed_out, run.status) {
+            (true, _) => "killed (time limit)".to_string(),
+            (false, Some(code)) => code.to_string(),
+            (false, None) => "killed (signal)".to_string(),
+        },
+        run.elapsed.as_millis(),
+        run.peak_kib.map_or("-".into(), |k| k.to_string()),
+        run.stderr.lines().next().unwrap_or(""),
+    );
+    use std::io::Write;
+    if let Ok(mut f) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+    {
+        let _ = f.write_all(line.as_bytes());
     }
 }
 

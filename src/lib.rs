@@ -49,7 +49,7 @@ pub mod svg;
 pub use budget::{Budget, DEFAULT_MAX_MEMORY};
 pub use composite::{linear_to_srgb, srgb_to_linear, ColorSpace, Compositor, Image};
 pub use coverage::{Cell, Coverage, Span};
-pub use engine::{CoverageEngine, ExactEngine};
+pub use engine::{ConeEngine, CoverageEngine, ExactEngine};
 pub use error::{Error, Result};
 pub use geometry::{
     circle_of, flatten, rect_of, stroke_outline, ActiveSegments, FillRule, Line, LineCap, LineJoin,

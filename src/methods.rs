@@ -6,7 +6,9 @@
 //! [`REGISTRY`]; a new engine is one file in [`crate::engine`] plus one line here.
 
 use crate::composite::Image;
-use crate::engine::{CoverageEngine, ExactEngine, Filter, PointEngine, SupersampleEngine};
+use crate::engine::{
+    ConeEngine, CoverageEngine, ExactEngine, Filter, PointEngine, SupersampleEngine,
+};
 use crate::geometry::PrimitiveKind;
 use crate::pipeline::{render_parallel, RenderOptions};
 use crate::scene::Scene;
@@ -57,6 +59,14 @@ pub static REGISTRY: &[Entry] = &[
         ],
         parse: |args| SupersampleEngine::from_args(args).map(Renderer::engine),
     },
+    Entry {
+        name: "cone",
+        syntax: "cone",
+        summary: "radial cone filter (radius 1 px) from lookup tables; cone:gaussianS for a \
+                  radial Gaussian of σ = S px through the same edge tables",
+        examples: &["cone", "cone:gaussian0.5"],
+        parse: |args| ConeEngine::from_args(args).map(Renderer::engine),
+    },
     #[cfg(feature = "tiny-skia")]
     Entry {
         name: "tiny-skia",
@@ -80,7 +90,7 @@ pub static REGISTRY: &[Entry] = &[
 ];
 
 /// Methods that are planned but not built yet, so that asking for them gives a clear answer.
-const PLANNED: &[&str] = &["abuffer", "ssaa", "exact-scene", "fxaa", "cone"];
+const PLANNED: &[&str] = &["abuffer", "ssaa", "exact-scene", "fxaa"];
 
 fn no_args(name: &str, args: &[&str]) -> Result<()> {
     match args {
@@ -282,7 +292,7 @@ mod tests {
         assert!(e.to_string().contains("between 1 and"), "{e}");
         let e = "exact:3".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("no arguments"), "{e}");
-        let e = "cone".parse::<Method>().unwrap_err();
+        let e = "fxaa".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("not built yet"), "{e}");
         let e = "nonsense".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("unknown method"), "{e}");

@@ -37,10 +37,12 @@
 //! }
 //! ```
 
+mod cone;
 mod exact;
 mod point;
 mod supersample;
 
+pub use cone::ConeEngine;
 pub use exact::ExactEngine;
 pub use point::PointEngine;
 pub use supersample::{Filter, Pattern, SupersampleEngine};

@@ -1,0 +1,378 @@
+//! Lines (Gupta & Sproull 1981) and rectangles: the filtered value of a band by its
+//! perpendicular distance, with a second index along it near the ends.
+//!
+//! In the frame of a line of width `w` (`s` along it from `p0`, `t` across, px), a pixel
+//! centre at `(s, t)` sees the butt-capped line `[0, L] × [−w/2, w/2]`. Far from the ends
+//! (`R ≤ s ≤ L − R`) its value depends on `t` alone, Gupta and Sproull's table:
+//!
+//! ```text
+//! I(t) = P(−w/2 − t) − P(w/2 − t),     P(y) = mass of the half-plane { v ≥ y } = E(y)
+//! ```
+//!
+//! (`E` of DESIGN 3.4, `E(−y) = 1 − E(y)`; `I(0) = 0.7799` for `w = 1`), a 1-D table of `P`
+//! for every width. Near the ends the second index is the position along the line: the
+//! *corner table* `C(x, y)`, the filter's mass in the quadrant `{u ≥ x, v ≥ y}`, gives any
+//! rectangle `[x₀, x₁] × [y₀, y₁]` (relative to the centre) by inclusion–exclusion,
+//!
+//! ```text
+//! C(x₀, y₀) − C(x₁, y₀) − C(x₀, y₁) + C(x₁, y₁),
+//! ```
+//!
+//! so butt caps (`s ∈ [0, L]`), square caps (`s ∈ [−w/2, L + w/2]`) and axis-aligned
+//! rectangles ([`crate::geometry::Primitive::Rect`]) come from the same two tables. Round
+//! caps add half-discs: pixels whose filter reaches a cap are integrated over the capsule
+//! (convex: every ray meets it in one interval) by [`super::rays`], as are pixels whose
+//! filter reaches past the canvas border (over shape ∩ canvas, divided by the filter's mass
+//! on the canvas, as in [`super::edge`]). Cone only: the tables are built for radius 1.
+
+use super::filter::{cone_half_plane, gauss_legendre, Radial};
+use super::rays::{self, hull, meet, ray_disc, ray_slab, EMPTY};
+use super::table::{Table1, Table2};
+use crate::coverage::{Cell, Coverage, Span};
+use glam::DVec2;
+use std::f64::consts::PI;
+
+/// Entries of the half-plane table `P(y)`, `y ∈ [−1, 1]` (8 KiB).
+const NP: usize = 2048;
+/// Grid size of the corner table in each direction: 128 × 128 `f32` = 64 KiB.
+const NC: usize = 128;
+
+/// `∫₀^v (1 − √(a² + s²)) ds = v − (v√(a² + v²) + a² asinh(v/|a|)) / 2`.
+fn cone_chord_primitive(a: f64, v: f64) -> f64 {
+    let a = a.abs();
+    let root = (a * a + v * v).sqrt();
+    let log = if a == 0.0 { 0.0 } else { a * a * (v / a).asinh() };
+    v - 0.5 * (v * root + log)
+}
+
+/// The cone's mass on the vertical chord `u = a`, `v ∈ [y, √(1 − a²)]`.
+fn cone_chord(a: f64, y: f64) -> f64 {
+    let top = (1.0 - a * a).max(0.0).sqrt();
+    let y = y.max(-top);
+    if y >= top {
+        return 0.0;
+    }
+    3.0 / PI * (cone_chord_primitive(a, top) - cone_chord_primitive(a, y))
+}
+
+/// The cone's mass in the quadrant `{u ≥ x, v ≥ y}`, by quadrature of the closed-form
+/// chords (for building and checking the corner table).
+pub fn cone_quadrant(x: f64, y: f64) -> f64 {
+    let x = x.clamp(-1.0, 1.0);
+    let mut cuts = vec![x, 1.0, 0.0];
+    if y.abs() < 1.0 {
+        let k = (1.0 - y * y).sqrt();
+        cuts.extend([k, -k]);
+    }
+    cuts.retain(|c| *c >= x && *c <= 1.0);
+    cuts.sort_unstable_by(f64::total_cmp);
+    cuts.dedup();
+    let mut total = 0.0;
+    for w in cuts.windows(2) {
+        // Four pieces per interval keep the square-root ends at the circle accurate.
+        let n = 8;
+        for k in 0..n {
+            let a = w[0] + (w[1] - w[0]) * k as f64 / n as f64;
+            let b = w[0] + (w[1] - w[0]) * (k + 1) as f64 / n as f64;
+            total += gauss_legendre(a, b, |u| cone_chord(u, y));
+        }
+    }
+    total
+}
+
+/// The line tables of the cone (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct LineTables {
+    half_plane: Table1,
+    corner: Table2,
+}
+
+impl Default for LineTables {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl LineTables {
+    /// Build both tables.
+    pub fn new() -> Self {
+        LineTables {
+            half_plane: Table1::new(-1.0, 1.0, NP, cone_half_plane),
+            corner: Table2::new((-1.0, 1.0, NC), (-1.0, 1.0, NC), |y, xs, out| {
+                for (o, &x) in out.iter_mut().zip(xs) {
+                    *o = cone_quadrant(x, y);
+                }
+            }),
+        }
+    }
+
+    /// `P(y)`, the mass of the half-plane `{v ≥ y}`.
+    #[inline]
+    pub fn half_plane(&self, y: f64) -> f64 {
+        if y >= 1.0 {
+            0.0
+        } else if y <= -1.0 {
+            1.0
+        } else {
+            self.half_plane.at(y)
+        }
+    }
+
+    /// The mass of the rectangle `[x0, x1] × [y0, y1]` relative to the centre.
+    #[inline]
+    pub fn rect(&self, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+        if x0 >= 1.0 || x1 <= -1.0 || y0 >= 1.0 || y1 <= -1.0 || x0 >= x1 || y0 >= y1 {
+            return 0.0;
+        }
+        if x0 <= -1.0 && x1 >= 1.0 {
+            // Gupta–Sproull: the band across the whole filter.
+            return self.half_plane(y0) - self.half_plane(y1);
+        }
+        if y0 <= -1.0 && y1 >= 1.0 {
+            return self.half_plane(x0) - self.half_plane(x1);
+        }
+        let c = |x: f64, y: f64| self.corner.at(x.clamp(-1.0, 1.0), y.clamp(-1.0, 1.0));
+        c(x0, y0) - c(x1, y0) - c(x0, y1) + c(x1, y1)
+    }
+
+    /// Sizes in bytes of the half-plane and corner tables.
+    pub fn bytes(&self) -> (usize, usize) {
+        (self.half_plane.bytes(), self.corner.bytes())
+    }
+}
+
+/// An oriented band `{o + s·u + t·n : s ∈ [s0, s1], t ∈ [t0, t1]}` (`u ⟂ n` unit vectors),
+/// with, for round caps, discs of radius `(t1 − t0)/2` centred on its mid-line at
+/// `s = 0` and `s = len`.
+#[derive(Clone, Copy, Debug)]
+pub struct Band {
+    /// Origin of the frame.
+    pub o: DVec2,
+    /// Unit vector along.
+    pub u: DVec2,
+    /// Unit vector across.
+    pub n: DVec2,
+    /// Extent along.
+    pub s: (f64, f64),
+    /// Extent across.
+    pub t: (f64, f64),
+    /// Round caps at `s = 0` and `s = len`.
+    pub round: bool,
+    /// Length of the centre segment (for the caps).
+    pub len: f64,
+}
+
+impl Band {
+    fn caps(&self) -> [(DVec2, f64); 2] {
+        let h = 0.5 * (self.t.1 - self.t.0);
+        let mid = self.o + 0.5 * (self.t.0 + self.t.1) * self.n;
+        [(mid, h), (mid + self.len * self.u, h)]
+    }
+
+    /// Extent along including the caps.
+    fn reach_s(&self) -> (f64, f64) {
+        if self.round {
+            let h = 0.5 * (self.t.1 - self.t.0);
+            (self.s.0.min(-h), self.s.1.max(self.len + h))
+        } else {
+            self.s
+        }
+    }
+
+    /// The ray intervals of the band (with its caps).
+    #[inline]
+    fn ray(&self, c: DVec2, d: DVec2) -> rays::Interval {
+        let (ou, on) = (self.o.dot(self.u), self.o.dot(self.n));
+        let body = meet(
+            ray_slab(c, d, self.u, ou + self.s.0, ou + self.s.1),
+            ray_slab(c, d, self.n, on + self.t.0, on + self.t.1),
+        );
+        if !self.round {
+            return body;
+        }
+        let [(q0, h), (q1, _)] = self.caps();
+        hull(hull(body, ray_disc(c, d, q0, h)), ray_disc(c, d, q1, h))
+    }
+
+    /// Break angles of the band (corners, caps) and of its meeting with the canvas sides.
+    fn breaks(&self, c: DVec2, canvas: Option<(f64, f64)>, out: &mut Vec<f64>) {
+        out.clear();
+        let corners = [
+            (self.s.0, self.t.0),
+            (self.s.1, self.t.0),
+            (self.s.1, self.t.1),
+            (self.s.0, self.t.1),
+        ]
+        .map(|(s, t)| self.o + s * self.u + t * self.n);
+        out.extend(corners.iter().map(|&p| rays::angle(c, p)));
+        for i in 0..4 {
+            rays::chord_breaks(c, corners[i], corners[(i + 1) % 4], 1.0, out);
+        }
+        let caps = self.caps();
+        if self.round {
+            for (q, h) in caps {
+                rays::circle_breaks(c, q, h, 1.0, out);
+            }
+        }
+        let Some((w, h)) = canvas else {
+            return;
+        };
+        rays::canvas_breaks(c, w, h, 1.0, out);
+        let sides = [(DVec2::X, 0.0), (DVec2::X, w), (DVec2::Y, 0.0), (DVec2::Y, h)];
+        for (n, k) in sides {
+            if self.round {
+                rays::line_breaks(c, n, k, &caps, out);
+            }
+            for i in 0..4 {
+                let (a, b) = (corners[i], corners[(i + 1) % 4]);
+                let (da, db) = (a.dot(n) - k, b.dot(n) - k);
+                if (da < 0.0) != (db < 0.0) {
+                    out.push(rays::angle(c, a + (b - a) * (da / (da - db))));
+                }
+            }
+        }
+    }
+
+    /// Draw the band into `out` for `rows` of a `width × height` canvas.
+    pub fn draw(
+        &self,
+        tables: &LineTables,
+        width: u32,
+        height: u32,
+        rows: std::ops::Range<u32>,
+        breaks: &mut Vec<f64>,
+        out: &mut Coverage,
+    ) {
+        let r = 1.0;
+        let (sr, t) = (self.reach_s(), self.t);
+        // Pixel rows the band's reach meets: the box of the expanded corners.
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for s in [sr.0 - r, sr.1 + r] {
+            for tt in [t.0 - r, t.1 + r] {
+                let y = self.o.y + s * self.u.y + tt * self.n.y;
+                lo = lo.min(y);
+                hi = hi.max(y);
+            }
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return;
+        }
+        let first = ((lo - 0.5).floor().max(0.0) as u32).max(rows.start);
+        let last = ((hi + 0.5).ceil().max(0.0) as u32).min(height).min(rows.end);
+        let (w, h) = (width as f64, height as f64);
+        for y in first..last {
+            let yc = y as f64 + 0.5;
+            // Centres x of this row inside the expanded band, and inside the shrunk body.
+            let outer = self.row_range(yc, (sr.0 - r, sr.1 + r), (t.0 - r, t.1 + r));
+            let Some((xa, xb)) = outer else { continue };
+            let ca = (xa - 0.5).ceil().max(0.0) as i64;
+            let cb = ((xb - 0.5).floor() as i64).min(width as i64 - 1);
+            if ca > cb {
+                continue;
+            }
+            let inner = self
+                .row_range(yc, (self.s.0 + r, self.s.1 - r), (t.0 + r, t.1 - r))
+                .map(|(a, b)| ((a - 0.5).ceil() as i64, (b - 0.5).floor() as i64))
+                .filter(|(a, b)| a <= b);
+            let mut x = ca;
+            while x <= cb {
+                if let Some((ia, ib)) = inner {
+                    if x >= ia && x <= ib {
+                        let end = ib.min(cb);
+                        out.spans.push(Span {
+                            x0: x as u32,
+                            x1: end as u32 + 1,
+                            y,
+                            value: 1.0,
+                        });
+                        x = end + 1;
+                        continue;
+                    }
+                }
+                let c = DVec2::new(x as f64 + 0.5, yc);
+                let border = c.x - r < 0.0 || c.x + r > w || c.y - r < 0.0 || c.y + r > h;
+                let v = if border {
+                    self.breaks(c, Some((w, h)), breaks);
+                    let num = rays::integrate(Radial::Cone, breaks, |d| {
+                        [meet(self.ray(c, d), rays::canvas_ray(c, d, w, h)), EMPTY]
+                    });
+                    num / rays::canvas_mass(Radial::Cone, c, w, h, breaks)
+                } else {
+                    let v = c - self.o;
+                    let (s, tt) = (v.dot(self.u), v.dot(self.n));
+                    if self.round && (s - r < 0.0 || s + r > self.len) {
+                        self.breaks(c, None, breaks);
+                        rays::integrate(Radial::Cone, breaks, |d| [self.ray(c, d), EMPTY])
+                    } else {
+                        tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
+                    }
+                };
+                if v > 0.0 {
+                    out.cells.push(Cell {
+                        x: x as u32,
+                        y,
+                        value: v.clamp(0.0, 1.0) as f32,
+                    });
+                }
+                x += 1;
+            }
+        }
+    }
+
+    /// The x interval where the row `y = yc` lies in `{s ∈ sr, t ∈ tr}` of this frame.
+    fn row_range(&self, yc: f64, sr: (f64, f64), tr: (f64, f64)) -> Option<(f64, f64)> {
+        if sr.0 > sr.1 || tr.0 > tr.1 {
+            return None;
+        }
+        let mut lo = f64::NEG_INFINITY;
+        let mut hi = f64::INFINITY;
+        for (axis, (a, b)) in [(self.u, sr), (self.n, tr)] {
+            // (x − o.x)·axis.x + (yc − o.y)·axis.y ∈ [a, b]
+            let k = (yc - self.o.y) * axis.y - self.o.x * axis.x;
+            if axis.x.abs() < 1e-300 {
+                if k < a || k > b {
+                    return None;
+                }
+                continue;
+            }
+            let (x0, x1) = ((a - k) / axis.x, (b - k) / axis.x);
+            lo = lo.max(x0.min(x1));
+            hi = hi.min(x0.max(x1));
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_tables_error_and_size() {
+        let t = LineTables::new();
+        let (a, b) = t.bytes();
+        assert!(a <= 64 * 1024 && b <= 64 * 1024);
+        let mut worst: f64 = 0.0;
+        for i in 0..71 {
+            for j in 0..67 {
+                let x = -1.0 + 2.0 * (i as f64 + 0.31) / 71.0;
+                let y = -1.0 + 2.0 * (j as f64 + 0.73) / 67.0;
+                worst = worst.max((t.corner.at(x, y) - cone_quadrant(x, y)).abs());
+            }
+        }
+        assert!(worst < 1e-4, "corner table error {worst}");
+        let mut worst_p: f64 = 0.0;
+        for i in 0..1000 {
+            let y = -1.0 + 2.0 * (i as f64 + 0.5) / 1000.0;
+            worst_p = worst_p.max((t.half_plane(y) - cone_half_plane(y)).abs());
+        }
+        assert!(worst_p < 1e-5, "half-plane table error {worst_p}");
+        // Quadrants of the whole plane.
+        assert!((cone_quadrant(-1.0, -1.0) - 1.0).abs() < 1e-8);
+        assert!((cone_quadrant(0.0, 0.0) - 0.25).abs() < 1e-8);
+        assert!((cone_quadrant(-1.0, 0.5) - cone_half_plane(0.5)).abs() < 1e-8);
+        // Gupta–Sproull's unit line at distance 0.
+        assert!((t.rect(-5.0, 5.0, -0.5, 0.5) - 0.7799).abs() < 1e-4);
+    }
+}

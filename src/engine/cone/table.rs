@@ -1,0 +1,124 @@
+//! Lookup tables: values on a regular grid, read back by linear (1-D) or bilinear (2-D)
+//! interpolation. Stored as `f32` (relative rounding 6e-8, far below the error budget).
+
+/// `f` sampled at `n` evenly spaced points of `[lo, hi]`, read back by linear interpolation
+/// (clamped to the ends).
+#[derive(Clone, Debug)]
+pub struct Table1 {
+    lo: f64,
+    /// `(n − 1) / (hi − lo)`.
+    scale: f64,
+    values: Vec<f32>,
+}
+
+impl Table1 {
+    /// Sample `f` at `n ≥ 2` points.
+    pub fn new(lo: f64, hi: f64, n: usize, mut f: impl FnMut(f64) -> f64) -> Self {
+        let step = (hi - lo) / (n - 1) as f64;
+        Table1 {
+            lo,
+            scale: 1.0 / step,
+            values: (0..n).map(|i| f(lo + step * i as f64) as f32).collect(),
+        }
+    }
+
+    /// The interpolated value at `x`.
+    #[inline]
+    pub fn at(&self, x: f64) -> f64 {
+        let last = self.values.len() - 1;
+        let p = ((x - self.lo) * self.scale).clamp(0.0, last as f64);
+        let i = (p as usize).min(last - 1);
+        let t = p - i as f64;
+        let (a, b) = (self.values[i] as f64, self.values[i + 1] as f64);
+        a + t * (b - a)
+    }
+
+    /// Size in bytes.
+    pub fn bytes(&self) -> usize {
+        self.values.len() * std::mem::size_of::<f32>()
+    }
+}
+
+/// `f(x, y)` sampled on an `nx × ny` grid over `[x0, x1] × [y0, y1]`, read back by bilinear
+/// interpolation (clamped to the grid).
+#[derive(Clone, Debug)]
+pub struct Table2 {
+    x0: f64,
+    y0: f64,
+    sx: f64,
+    sy: f64,
+    nx: usize,
+    ny: usize,
+    /// Row-major, `y` major: `values[j * nx + i] = f(x_i, y_j)`.
+    values: Vec<f32>,
+}
+
+impl Table2 {
+    /// Sample `f` on the grid; `f` is given a whole row `y_j` at a time (`row(y, xs, out)`
+    /// fills `out[i] = f(xs[i], y)`), so a builder can integrate along the row once.
+    pub fn new(
+        (x0, x1, nx): (f64, f64, usize),
+        (y0, y1, ny): (f64, f64, usize),
+        mut row: impl FnMut(f64, &[f64], &mut [f64]),
+    ) -> Self {
+        let (hx, hy) = ((x1 - x0) / (nx - 1) as f64, (y1 - y0) / (ny - 1) as f64);
+        let xs: Vec<f64> = (0..nx).map(|i| x0 + hx * i as f64).collect();
+        let mut out = vec![0.0; nx];
+        let mut values = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            row(y0 + hy * j as f64, &xs, &mut out);
+            values.extend(out.iter().map(|&v| v as f32));
+        }
+        Table2 {
+            x0,
+            y0,
+            sx: 1.0 / hx,
+            sy: 1.0 / hy,
+            nx,
+            ny,
+            values,
+        }
+    }
+
+    /// The bilinear interpolation at `(x, y)`.
+    #[inline]
+    pub fn at(&self, x: f64, y: f64) -> f64 {
+        let px = ((x - self.x0) * self.sx).clamp(0.0, (self.nx - 1) as f64);
+        let py = ((y - self.y0) * self.sy).clamp(0.0, (self.ny - 1) as f64);
+        let i = (px as usize).min(self.nx - 2);
+        let j = (py as usize).min(self.ny - 2);
+        let (tx, ty) = (px - i as f64, py - j as f64);
+        let k = j * self.nx + i;
+        let v = &self.values;
+        let (a, b) = (v[k] as f64, v[k + 1] as f64);
+        let (c, d) = (v[k + self.nx] as f64, v[k + self.nx + 1] as f64);
+        let top = a + tx * (b - a);
+        let bottom = c + tx * (d - c);
+        top + ty * (bottom - top)
+    }
+
+    /// Size in bytes.
+    pub fn bytes(&self) -> usize {
+        self.values.len() * std::mem::size_of::<f32>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bilinear_is_exact_on_bilinear_functions() {
+        let t = Table2::new((0.0, 2.0, 5), (-1.0, 1.0, 3), |y, xs, out| {
+            for (o, &x) in out.iter_mut().zip(xs) {
+                *o = 1.0 + 2.0 * x - y + 0.5 * x * y;
+            }
+        });
+        for (x, y) in [(0.3, 0.2), (1.7, -0.9), (2.0, 1.0), (0.0, -1.0)] {
+            assert!((t.at(x, y) - (1.0 + 2.0 * x - y + 0.5 * x * y)).abs() < 1e-6);
+        }
+        let l = Table1::new(0.0, 1.0, 11, |x| 3.0 * x);
+        assert!((l.at(0.37) - 1.11).abs() < 1e-6);
+        assert!((l.at(5.0) - 3.0).abs() < 1e-6);
+    }
+}

@@ -7,6 +7,7 @@ mod support;
 mod cli;
 mod closed_forms;
 mod compositing;
+mod cone;
 mod contract;
 mod dense_pixel;
 mod determinism;

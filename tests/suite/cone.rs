@@ -274,7 +274,13 @@ fn polygon_path(cs: &[Vec<DVec2>]) -> Path {
     p
 }
 
-fn general(engine: &mut dyn CoverageEngine, cs: &[Vec<DVec2>], rule: FillRule, w: u32, h: u32) -> Vec<f64> {
+fn general(
+    engine: &mut dyn CoverageEngine,
+    cs: &[Vec<DVec2>],
+    rule: FillRule,
+    w: u32,
+    h: u32,
+) -> Vec<f64> {
     coverage_map(engine, &polygon_path(cs), rule, w, h, 1e-3)
 }
 
@@ -338,7 +344,12 @@ fn closed_forms_through_the_engine() {
         let p = primitive(Primitive::Rect { min, max }, w, h);
         let got = p[(10 * w + 10) as usize];
         assert!((got - want).abs() < 2e-5, "rect primitive E({d}) = {got}");
-        let rect = vec![vec![min, DVec2::new(max.x, min.y), max, DVec2::new(min.x, max.y)]];
+        let rect = vec![vec![
+            min,
+            DVec2::new(max.x, min.y),
+            max,
+            DVec2::new(min.x, max.y),
+        ]];
         let g = general(&mut cone, &rect, FillRule::NonZero, w, h);
         let got = g[(10 * w + 10) as usize];
         assert!((got - want).abs() < 2e-5, "general E({d}) = {got}");
@@ -364,7 +375,10 @@ fn lines_at_100_angles_widths_caps_and_ends() {
         let a = 2.0 * PI * k as f64 / 100.0 + 0.013;
         let u = DVec2::new(a.cos(), a.sin());
         // Sub-pixel offsets from the angle; the line short enough to show both ends.
-        let mid = DVec2::new(20.0 + 0.37 * (k % 7) as f64 / 7.0, 20.0 + 0.61 * (k % 5) as f64 / 5.0);
+        let mid = DVec2::new(
+            20.0 + 0.37 * (k % 7) as f64 / 7.0,
+            20.0 + 0.61 * (k % 5) as f64 / 5.0,
+        );
         let width = widths[k % widths.len()];
         let cap = caps[k % 3];
         let len = 3.0 + (k % 4) as f64 * 1.7;
@@ -373,7 +387,10 @@ fn lines_at_100_angles_widths_caps_and_ends() {
         let shape = line_shape(p0, p1, width, cap);
         let step = if width > 5.0 { 7 } else { 1 };
         let (e, i) = worst(&got, &shape, F::Cone, w, step);
-        assert!(e <= BOUND, "angle {k} width {width} {cap:?}: error {e} at pixel {i}");
+        assert!(
+            e <= BOUND,
+            "angle {k} width {width} {cap:?}: error {e} at pixel {i}"
+        );
         max_err = max_err.max(e);
     }
     eprintln!("lines: max error {max_err:.2e}");
@@ -390,7 +407,13 @@ fn butt_and_square_lines_through_the_general_route() {
         let width = [0.25, 1.0, 3.3][k % 3];
         let ext = if k % 2 == 0 { 0.0 } else { 0.5 * width };
         let poly = band(mid - 5.0 * u, mid + 5.0 * u, width, ext);
-        let got = general(&mut cone, std::slice::from_ref(&poly), FillRule::NonZero, w, h);
+        let got = general(
+            &mut cone,
+            std::slice::from_ref(&poly),
+            FillRule::NonZero,
+            w,
+            h,
+        );
         let shape = Shape::Union(vec![poly], vec![]);
         let (e, i) = worst(&got, &shape, F::Cone, w, 1);
         assert!(e <= BOUND, "line {k}: error {e} at pixel {i}");
@@ -403,10 +426,21 @@ fn discs_and_rings_from_0_3_to_500_px() {
     let radii: [f64; 9] = [0.3, 0.7, 1.0, 1.6, 3.2, 9.7, 31.0, 120.0, 500.0];
     for (k, &r) in radii.iter().enumerate() {
         let size = (2.0 * r + 8.0).ceil() as u32;
-        let q = DVec2::new(size as f64 / 2.0 + 0.137 * k as f64, size as f64 / 2.0 - 0.291);
+        let q = DVec2::new(
+            size as f64 / 2.0 + 0.137 * k as f64,
+            size as f64 / 2.0 - 0.291,
+        );
         let step = 1 + (r as usize) / 4;
         for inner in [0.0, 0.6 * r, (r - 0.4).max(0.0)] {
-            let got = primitive(Primitive::Circle { center: q, inner, outer: r }, size, size);
+            let got = primitive(
+                Primitive::Circle {
+                    center: q,
+                    inner,
+                    outer: r,
+                },
+                size,
+                size,
+            );
             let (e, i) = worst(&got, &Shape::Ring(q, inner, r), F::Cone, size, step);
             assert!(e <= BOUND, "ring {inner}..{r}: error {e} at pixel {i}");
             max_err = max_err.max(e);
@@ -439,13 +473,28 @@ fn general_cases() -> Vec<(&'static str, Vec<Vec<DVec2>>)> {
         // Two squares overlapping, same orientation (winding 2 in the overlap).
         ("overlap", vec![sq(4.3, 5.1, 14.17), sq(11.7, 9.4, 13.07)]),
         // A thin sliver and a square drawn twice over.
-        ("twice", vec![sq(6.2, 6.7, 9.27), sq(6.2, 6.7, 9.27), vec![
-            DVec2::new(2.1, 27.3), DVec2::new(29.7, 25.1), DVec2::new(29.8, 25.4),
-        ]]),
+        (
+            "twice",
+            vec![
+                sq(6.2, 6.7, 9.27),
+                sq(6.2, 6.7, 9.27),
+                vec![
+                    DVec2::new(2.1, 27.3),
+                    DVec2::new(29.7, 25.1),
+                    DVec2::new(29.8, 25.4),
+                ],
+            ],
+        ),
         // A bow-tie: windings +1 and −1.
-        ("bow-tie", vec![vec![
-            DVec2::new(4.2, 5.3), DVec2::new(27.9, 26.1), DVec2::new(27.6, 4.9), DVec2::new(4.4, 25.7),
-        ]]),
+        (
+            "bow-tie",
+            vec![vec![
+                DVec2::new(4.2, 5.3),
+                DVec2::new(27.9, 26.1),
+                DVec2::new(27.6, 4.9),
+                DVec2::new(4.4, 25.7),
+            ]],
+        ),
         // Many edges through few pixels: a 40-point star with a tiny core.
         ("spiky", vec![star(16.05, 15.95, 11.0, 41, 20)]),
     ]
@@ -478,7 +527,10 @@ fn gaussian_through_the_same_edge_machinery() {
             let got = general(&mut g, &cs, rule, w, h);
             let shape = Shape::Polygons(cs.clone(), rule);
             let (e, i) = worst(&got, &shape, F::Gauss(0.5), w, 3);
-            assert!(e <= BOUND, "gaussian {name} {rule:?}: error {e} at pixel {i}");
+            assert!(
+                e <= BOUND,
+                "gaussian {name} {rule:?}: error {e} at pixel {i}"
+            );
         }
     }
 }
@@ -489,26 +541,55 @@ fn against_supersampling_with_the_canvas_border() {
     // canvas there, so they agree within supersampling's error at N = 128.
     let (w, h) = (36, 30);
     let mut cone: Box<dyn CoverageEngine> = "cone".parse::<Method>().unwrap().engine().unwrap();
-    let mut ss = "supersample:128:cone".parse::<Method>().unwrap().engine().unwrap();
+    let mut ss = "supersample:128:cone"
+        .parse::<Method>()
+        .unwrap()
+        .engine()
+        .unwrap();
     let disc = Path::circle(2.3, 14.6, 9.4);
     let a = coverage_map(&mut *cone, &disc, FillRule::NonZero, w, h, 1e-4);
     let b = coverage_map(&mut *ss, &disc, FillRule::NonZero, w, h, 1e-4);
-    let err = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    assert!(err < 2.5e-3, "disc at the border vs supersample:128:cone: {err}");
+    let err = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        err < 2.5e-3,
+        "disc at the border vs supersample:128:cone: {err}"
+    );
     // The disc primitive agrees with its general route, border pixels included.
     let p = primitive(
-        Primitive::Circle { center: DVec2::new(2.3, 14.6), inner: 0.0, outer: 9.4 },
+        Primitive::Circle {
+            center: DVec2::new(2.3, 14.6),
+            inner: 0.0,
+            outer: 9.4,
+        },
         w,
         h,
     );
-    let err = a.iter().zip(&p).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    assert!(err < 3e-4, "disc primitive vs general route at the border: {err}");
+    let err = a
+        .iter()
+        .zip(&p)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        err < 3e-4,
+        "disc primitive vs general route at the border: {err}"
+    );
     // A star across the top-right corner under even-odd.
     let s = polygon_path(&[star(30.2, 3.1, 14.0, 5, 2)]);
     let a = coverage_map(&mut *cone, &s, FillRule::EvenOdd, w, h, 1e-4);
     let b = coverage_map(&mut *ss, &s, FillRule::EvenOdd, w, h, 1e-4);
-    let err = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    assert!(err < 2.5e-3, "star at the border vs supersample:128:cone: {err}");
+    let err = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        err < 2.5e-3,
+        "star at the border vs supersample:128:cone: {err}"
+    );
 }
 
 #[test]
@@ -517,7 +598,15 @@ fn far_offsets_tiny_and_huge_radii_zero_length_lines() {
     // A disc of radius 1e6 whose centre is 1e6 + 12.3 px left of x = 0: its edge crosses
     // the canvas at x ≈ 12.3 (curvature 1e-6); the value is E of the distance.
     let q = DVec2::new(-1e6 + 12.3, 12.0);
-    let got = primitive(Primitive::Circle { center: q, inner: 0.0, outer: 1e6 }, w, h);
+    let got = primitive(
+        Primitive::Circle {
+            center: q,
+            inner: 0.0,
+            outer: 1e6,
+        },
+        w,
+        h,
+    );
     for x in 10..15u32 {
         let c = DVec2::new(x as f64 + 0.5, 12.5);
         let d = (c - q).length() - 1e6;
@@ -541,16 +630,44 @@ fn far_offsets_tiny_and_huge_radii_zero_length_lines() {
     }
     // Tiny radius: a disc of 0.01 px.
     let q = DVec2::new(11.3, 12.6);
-    let got = primitive(Primitive::Circle { center: q, inner: 0.0, outer: 0.01 }, w, h);
+    let got = primitive(
+        Primitive::Circle {
+            center: q,
+            inner: 0.0,
+            outer: 0.01,
+        },
+        w,
+        h,
+    );
     let (e, _) = worst(&got, &Shape::Ring(q, 0.0, 0.01), F::Cone, w, 1);
     assert!(e < 1e-6, "tiny disc: {e}");
     // Zero-length lines: butt draws nothing, round a disc, square a square.
     let p = DVec2::new(10.4, 12.2);
-    let zero = |cap| primitive(Primitive::Line { p0: p, p1: p, width: 3.0, cap }, w, h);
+    let zero = |cap| {
+        primitive(
+            Primitive::Line {
+                p0: p,
+                p1: p,
+                width: 3.0,
+                cap,
+            },
+            w,
+            h,
+        )
+    };
     assert!(zero(LineCap::Butt).iter().all(|v| *v == 0.0));
-    let (e, _) = worst(&zero(LineCap::Round), &Shape::Ring(p, 0.0, 1.5), F::Cone, w, 1);
+    let (e, _) = worst(
+        &zero(LineCap::Round),
+        &Shape::Ring(p, 0.0, 1.5),
+        F::Cone,
+        w,
+        1,
+    );
     assert!(e <= BOUND, "zero-length round: {e}");
-    let sq = Shape::Union(vec![band(p - DVec2::X * 1.5, p + DVec2::X * 1.5, 3.0, 0.0)], vec![]);
+    let sq = Shape::Union(
+        vec![band(p - DVec2::X * 1.5, p + DVec2::X * 1.5, 3.0, 0.0)],
+        vec![],
+    );
     let (e, _) = worst(&zero(LineCap::Square), &sq, F::Cone, w, 1);
     assert!(e <= BOUND, "zero-length square: {e}");
 }
@@ -583,15 +700,30 @@ fn lattice_sum_of_the_cone() {
         (DVec2::new(6.5, 6.5), 3.0 / PI),
         (DVec2::new(6.0, 6.0), 12.0 / PI * (1.0 - 0.5f64.sqrt())),
     ] {
-        let got = primitive(Primitive::Circle { center: p, inner: 0.0, outer: r }, w, h);
+        let got = primitive(
+            Primitive::Circle {
+                center: p,
+                inner: 0.0,
+                outer: r,
+            },
+            w,
+            h,
+        );
         let sum: f64 = got.iter().sum();
         let want: f64 = (0..(w * h) as usize)
             .map(|i| centre(i, w))
             .filter(|c| (*c - p).length() < 1.1)
             .map(|c| truth(&Shape::Ring(p, 0.0, r), F::Cone, c))
             .sum();
-        assert!((sum - want).abs() < 1e-3 * area, "{p}: sum {sum} vs truth {want}");
-        assert!((want / area - lattice).abs() < 0.02, "{p}: {} vs {lattice}", want / area);
+        assert!(
+            (sum - want).abs() < 1e-3 * area,
+            "{p}: sum {sum} vs truth {want}"
+        );
+        assert!(
+            (want / area - lattice).abs() < 0.02,
+            "{p}: {} vs {lattice}",
+            want / area
+        );
     }
 }
 
@@ -603,8 +735,15 @@ fn primitives_through_the_pipeline_match_the_general_route() {
     let mut scene = Scene::new(40.0, 40.0);
     let mut l = Path::new();
     l.move_to(5.3, 7.1).line_to(33.8, 29.4);
-    for (path, cap) in [(l, LineCap::Square), (Path::circle(20.2, 19.7, 11.3), LineCap::Butt)] {
-        let pen = StrokeStyle { width: 2.3, cap, ..StrokeStyle::default() };
+    for (path, cap) in [
+        (l, LineCap::Square),
+        (Path::circle(20.2, 19.7, 11.3), LineCap::Butt),
+    ] {
+        let pen = StrokeStyle {
+            width: 2.3,
+            cap,
+            ..StrokeStyle::default()
+        };
         scene.push(S::stroke(path, pen, Color::BLACK));
     }
     let m: Method = "cone".parse().unwrap();
@@ -624,10 +763,14 @@ fn primitives_through_the_pipeline_match_the_general_route() {
             p.close();
             p
         },
-        Primitive::Circle { center: DVec2::new(20.2, 19.7), inner: 10.15, outer: 12.45 }
-            .ring_outline()
-            .unwrap()
-            .0,
+        Primitive::Circle {
+            center: DVec2::new(20.2, 19.7),
+            inner: 10.15,
+            outer: 12.45,
+        }
+        .ring_outline()
+        .unwrap()
+        .0,
     ] {
         let c = coverage_map(&mut cone, &item, FillRule::NonZero, 40, 40, 1e-4);
         for (s, v) in sum.iter_mut().zip(c) {
@@ -642,5 +785,8 @@ fn primitives_through_the_pipeline_match_the_general_route() {
             worst_px = worst_px.max((a - sum[(y * 40 + x) as usize]).abs());
         }
     }
-    assert!(worst_px < 1e-3, "pipeline primitives vs general route: {worst_px}");
+    assert!(
+        worst_px < 1e-3,
+        "pipeline primitives vs general route: {worst_px}"
+    );
 }

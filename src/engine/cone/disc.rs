@@ -46,7 +46,13 @@ impl DiscTable {
                     })
                 } else {
                     let rd = g / (1.0 - g);
-                    disc_integral(filter, DVec2::ZERO, DVec2::new(x + rd, 0.0), rd, &mut breaks)
+                    disc_integral(
+                        filter,
+                        DVec2::ZERO,
+                        DVec2::new(x + rd, 0.0),
+                        rd,
+                        &mut breaks,
+                    )
                 };
             }
         });
@@ -81,7 +87,13 @@ impl DiscTable {
 }
 
 /// `∫ f` over the disc `(q, radius)` around `c`, by polar quadrature.
-pub fn disc_integral(filter: Radial, c: DVec2, q: DVec2, radius: f64, breaks: &mut Vec<f64>) -> f64 {
+pub fn disc_integral(
+    filter: Radial,
+    c: DVec2,
+    q: DVec2,
+    radius: f64,
+    breaks: &mut Vec<f64>,
+) -> f64 {
     breaks.clear();
     rays::circle_breaks(c, q, radius, filter.radius(), breaks);
     rays::integrate(filter, breaks, |d| [ray_disc(c, d, q, radius), EMPTY])

@@ -54,7 +54,6 @@ use crate::geometry::FillRule;
 use glam::DVec2;
 use std::f64::consts::{PI, TAU};
 
-
 /// The offset of the evaluation point from the pixel centre, px (see the module docs).
 pub const NUDGE: DVec2 = DVec2::new(2.718_281_8e-9, 1.414_213_5e-9);
 
@@ -305,7 +304,11 @@ impl PixelSweep {
         let m = events.len();
         for k in 0..m {
             let start = events[k];
-            let end = if k + 1 < m { events[k + 1] } else { events[0] + TAU };
+            let end = if k + 1 < m {
+                events[k + 1]
+            } else {
+                events[0] + TAU
+            };
             if end <= start {
                 continue;
             }
@@ -401,7 +404,8 @@ mod tests {
                     let n = 64;
                     let want: f64 = (0..n)
                         .map(|k| {
-                            let (a, b) = (phi * k as f64 / n as f64, phi * (k + 1) as f64 / n as f64);
+                            let (a, b) =
+                                (phi * k as f64 / n as f64, phi * (k + 1) as f64 / n as f64);
                             gauss_legendre(a, b, |x| total - filter.radial_mass(d / x.cos()))
                         })
                         .sum();

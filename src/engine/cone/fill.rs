@@ -83,14 +83,13 @@ impl PathFill {
         let miny = |l: &Line| l.p0.y.min(l.p1.y);
         let maxy = |l: &Line| l.p0.y.max(l.p1.y);
         self.order.clear();
-        self.order.extend(
-            (0..lines.len() as u32).filter(|&i| {
-                let l = &lines[i as usize];
-                maxy(l) >= first as f64 + 0.5 - r && miny(l) <= last as f64 - 0.5 + r
-            }),
-        );
-        self.order
-            .sort_unstable_by(|&a, &b| miny(&lines[a as usize]).total_cmp(&miny(&lines[b as usize])));
+        self.order.extend((0..lines.len() as u32).filter(|&i| {
+            let l = &lines[i as usize];
+            maxy(l) >= first as f64 + 0.5 - r && miny(l) <= last as f64 - 0.5 + r
+        }));
+        self.order.sort_unstable_by(|&a, &b| {
+            miny(&lines[a as usize]).total_cmp(&miny(&lines[b as usize]))
+        });
         self.active.clear();
         let mut next = 0;
         for y in first..last {
@@ -191,17 +190,15 @@ impl PathFill {
         // Spans: the columns between crossings where the rule holds, less the touched ones.
         let mut w = 0;
         let mut t = 0;
-        let col_after = |x: f64| ((x - 0.5 - NUDGE.x).floor() + 1.0).clamp(0.0, width as f64) as u32;
+        let col_after =
+            |x: f64| ((x - 0.5 - NUDGE.x).floor() + 1.0).clamp(0.0, width as f64) as u32;
         for i in 0..self.crossings.len() {
             w += self.crossings[i].1;
             if !rule.inside(w) {
                 continue;
             }
             let a = col_after(self.crossings[i].0);
-            let b = self
-                .crossings
-                .get(i + 1)
-                .map_or(width, |c| col_after(c.0));
+            let b = self.crossings.get(i + 1).map_or(width, |c| col_after(c.0));
             let mut x = a;
             while x < b {
                 while t < self.touched.len() && self.touched[t] < x {

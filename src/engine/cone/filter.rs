@@ -121,7 +121,11 @@ mod tests {
 
     #[test]
     fn filters_integrate_to_one() {
-        for f in [Radial::Cone, Radial::Gaussian { sigma: 0.5 }, Radial::Gaussian { sigma: 0.3 }] {
+        for f in [
+            Radial::Cone,
+            Radial::Gaussian { sigma: 0.5 },
+            Radial::Gaussian { sigma: 0.3 },
+        ] {
             let r = f.radius();
             let m = 2.0 * PI * f.radial_mass(r);
             assert!((m - 1.0).abs() < 1e-14, "{f:?}: {m}");

@@ -41,7 +41,11 @@ const NC: usize = 128;
 fn cone_chord_primitive(a: f64, v: f64) -> f64 {
     let a = a.abs();
     let root = (a * a + v * v).sqrt();
-    let log = if a == 0.0 { 0.0 } else { a * a * (v / a).asinh() };
+    let log = if a == 0.0 {
+        0.0
+    } else {
+        a * a * (v / a).asinh()
+    };
     v - 0.5 * (v * root + log)
 }
 
@@ -218,7 +222,12 @@ impl Band {
             return;
         };
         rays::canvas_breaks(c, w, h, 1.0, out);
-        let sides = [(DVec2::X, 0.0), (DVec2::X, w), (DVec2::Y, 0.0), (DVec2::Y, h)];
+        let sides = [
+            (DVec2::X, 0.0),
+            (DVec2::X, w),
+            (DVec2::Y, 0.0),
+            (DVec2::Y, h),
+        ];
         for (n, k) in sides {
             if self.round {
                 rays::line_breaks(c, n, k, &caps, out);
@@ -259,7 +268,9 @@ impl Band {
             return;
         }
         let first = ((lo - 0.5).floor().max(0.0) as u32).max(rows.start);
-        let last = ((hi + 0.5).ceil().max(0.0) as u32).min(height).min(rows.end);
+        let last = ((hi + 0.5).ceil().max(0.0) as u32)
+            .min(height)
+            .min(rows.end);
         let (w, h) = (width as f64, height as f64);
         for y in first..last {
             let yc = y as f64 + 0.5;

@@ -216,7 +216,10 @@ impl ConeEngine {
                 return None;
             }
             let s = k.sqrt();
-            let (a, b) = ((q.x - s - 0.5).ceil() as i64, (q.x + s - 0.5).floor() as i64);
+            let (a, b) = (
+                (q.x - s - 0.5).ceil() as i64,
+                (q.x + s - 0.5).floor() as i64,
+            );
             (a <= b).then_some((a, b))
         };
         for y in first..last {
@@ -264,7 +267,12 @@ impl ConeEngine {
                     }
                     rays::canvas_breaks(c, w, h, r, b);
                     let circles = [(q, outer), (q, inner.max(1e-300))];
-                    for (n, k) in [(DVec2::X, 0.0), (DVec2::X, w), (DVec2::Y, 0.0), (DVec2::Y, h)] {
+                    for (n, k) in [
+                        (DVec2::X, 0.0),
+                        (DVec2::X, w),
+                        (DVec2::Y, 0.0),
+                        (DVec2::Y, h),
+                    ] {
                         rays::line_breaks(c, n, k, &circles, b);
                     }
                     let num = rays::integrate(Radial::Cone, b, |d| {
@@ -346,12 +354,7 @@ impl CoverageEngine for ConeEngine {
                 inner,
                 outer,
             } => self.draw_circle(&t, (center, inner, outer), region, out),
-            Primitive::Line {
-                p0,
-                p1,
-                width,
-                cap,
-            } => {
+            Primitive::Line { p0, p1, width, cap } => {
                 let half = 0.5 * width;
                 let len = (p1 - p0).length();
                 if !(half > 0.0 && len.is_finite()) {
@@ -407,7 +410,10 @@ fn rect(t: &LineTables, min: DVec2, max: DVec2, region: &PrimitiveRegion, out: &
         .min(region.rows.end);
     let ca = (min.x - r - 0.5).ceil().max(0.0) as i64;
     let cb = ((max.x + r - 0.5).floor() as i64).min(region.width as i64 - 1);
-    let (ia, ib) = ((min.x + r - 0.5).ceil() as i64, (max.x - r - 0.5).floor() as i64);
+    let (ia, ib) = (
+        (min.x + r - 0.5).ceil() as i64,
+        (max.x - r - 0.5).floor() as i64,
+    );
     for y in first..last {
         let yc = y as f64 + 0.5;
         let full_row = yc - r >= min.y && yc + r <= max.y;

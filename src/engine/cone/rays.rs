@@ -182,7 +182,10 @@ pub fn canvas_mass(filter: Radial, c: DVec2, w: f64, h: f64, breaks: &mut Vec<f6
 /// The ray interval inside the canvas `[0, w] × [0, h]`.
 #[inline]
 pub fn canvas_ray(c: DVec2, d: DVec2, w: f64, h: f64) -> Interval {
-    meet(ray_slab(c, d, DVec2::X, 0.0, w), ray_slab(c, d, DVec2::Y, 0.0, h))
+    meet(
+        ray_slab(c, d, DVec2::X, 0.0, w),
+        ray_slab(c, d, DVec2::Y, 0.0, h),
+    )
 }
 
 /// Break angles where the line `p·n = k` (unit `n`) meets the circle `(q, r)` and the
@@ -212,14 +215,20 @@ mod tests {
         let q = DVec2::new(1e4 + 0.3, 0.0);
         let mut breaks = Vec::new();
         circle_breaks(c, q, 1e4, 1.0, &mut breaks);
-        let v = integrate(Radial::Cone, &mut breaks, |d| [ray_disc(c, d, q, 1e4), EMPTY]);
+        let v = integrate(Radial::Cone, &mut breaks, |d| {
+            [ray_disc(c, d, q, 1e4), EMPTY]
+        });
         assert!((v - cone_half_plane(0.3)).abs() < 2e-5, "{v}");
         // The whole plane (a disc around the centre bigger than the filter) is 1.
         let mut breaks = Vec::new();
-        let v = integrate(Radial::Cone, &mut breaks, |d| [ray_disc(c, d, c, 3.0), EMPTY]);
+        let v = integrate(Radial::Cone, &mut breaks, |d| {
+            [ray_disc(c, d, c, 3.0), EMPTY]
+        });
         assert!((v - 1.0).abs() < 1e-12, "{v}");
         let g = Radial::Gaussian { sigma: 0.5 };
-        let v = integrate(g, &mut vec![-1.5707963267948966, 1.5707963267948966], |d| [ray_slab(c, d, DVec2::X, -5.0, 0.0), EMPTY]);
+        let v = integrate(g, &mut vec![-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2], |d| {
+            [ray_slab(c, d, DVec2::X, -5.0, 0.0), EMPTY]
+        });
         assert!((v - 0.5).abs() < 1e-12, "{v}");
     }
 }

@@ -522,6 +522,7 @@ fn gaussian_through_the_same_edge_machinery() {
     let (w, h) = (32, 32);
     let mut g = ConeEngine::gaussian(0.5).unwrap();
     assert!(!g.claims(prefilter::PrimitiveKind::Line));
+    let mut max_err: f64 = 0.0;
     for (name, cs) in general_cases().into_iter().take(4) {
         for rule in [FillRule::NonZero, FillRule::EvenOdd] {
             let got = general(&mut g, &cs, rule, w, h);
@@ -531,8 +532,10 @@ fn gaussian_through_the_same_edge_machinery() {
                 e <= BOUND,
                 "gaussian {name} {rule:?}: error {e} at pixel {i}"
             );
+            max_err = max_err.max(e);
         }
     }
+    eprintln!("gaussian paths: max error {max_err:.2e}");
 }
 
 #[test]

@@ -136,6 +136,7 @@ mod tests {
             }
             radius *= 1.37;
         }
+        eprintln!("disc table max error {worst:.2e}");
         assert!(worst < 1e-4, "disc table error {worst}");
         // The half-plane limit.
         let c = DVec2::new(1e7 + 0.25, 0.0);

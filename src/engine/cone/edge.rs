@@ -412,6 +412,7 @@ mod tests {
                     worst = worst.max((t.beyond(d, phi) - want).abs());
                 }
             }
+            eprintln!("{filter:?}: edge table max error {worst:.2e}");
             assert!(worst < 2.5e-5, "{filter:?}: edge table error {worst}");
         }
     }

@@ -20,10 +20,12 @@
 //!
 //! so butt caps (`s ∈ [0, L]`), square caps (`s ∈ [−w/2, L + w/2]`) and axis-aligned
 //! rectangles ([`crate::geometry::Primitive::Rect`]) come from the same two tables. Round
-//! caps add half-discs: pixels whose filter reaches a cap are integrated over the capsule
-//! (convex: every ray meets it in one interval) by [`super::rays`], as are pixels whose
-//! filter reaches past the canvas border (over shape ∩ canvas, divided by the filter's mass
-//! on the canvas, as in [`super::edge`]). Cone only: the tables are built for radius 1.
+//! caps add the outer half-discs, disjoint from the body: where a pixel's filter reaches
+//! one, its mass is a 1-D integral of the cone's closed-form chords ([`cone_half_disc`]; a
+//! half-disc has three parameters, too many for a table within budget). Pixels whose filter
+//! reaches past the canvas border are integrated over shape ∩ canvas by [`super::rays`]
+//! (the capsule is convex: every ray meets it in one interval) and divided by the filter's
+//! mass on the canvas, as in [`super::edge`]. Cone only: the tables are built for radius 1.
 
 use super::filter::{cone_half_plane, gauss_legendre, Radial};
 use super::rays::{self, hull, meet, ray_disc, ray_slab, EMPTY};
@@ -60,7 +62,8 @@ fn cone_chord(a: f64, y: f64) -> f64 {
 }
 
 /// The cone's mass in the quadrant `{u ≥ x, v ≥ y}`, by quadrature of the closed-form
-/// chords (for building and checking the corner table).
+/// chords (to check the corner table).
+#[cfg(test)]
 pub fn cone_quadrant(x: f64, y: f64) -> f64 {
     let x = x.clamp(-1.0, 1.0);
     let mut cuts = vec![x, 1.0, 0.0];
@@ -79,6 +82,61 @@ pub fn cone_quadrant(x: f64, y: f64) -> f64 {
             let a = w[0] + (w[1] - w[0]) * k as f64 / n as f64;
             let b = w[0] + (w[1] - w[0]) * (k + 1) as f64 / n as f64;
             total += gauss_legendre(a, b, |u| cone_chord(u, y));
+        }
+    }
+    total
+}
+
+/// The cone's mass on the outer half of a round cap: the half-disc `{(a, b) : a ≥ 0,
+/// a² + b² ≤ h²}` of a cap of radius `h`, seen from a pixel centre at `(sc, tc)` in the cap's
+/// frame (`a` outwards along the line from the cap's centre).
+///
+/// `∫_{a} ∫_{b} f = ∫ chord(a) da`, the chord of the cone along `a = const` in closed form
+/// ([`cone_chord_primitive`], clipped to the cap and the filter's unit circle); the outer
+/// integral by 16-point Gauss–Legendre on the pieces between its kinks (the crossings of the
+/// cap's circle with the filter's, the line through the centre), after `a = a₀ + (a₁ − a₀)(3τ² − 2τ³)` to smooth the
+/// square-root ends.
+pub fn cone_half_disc(sc: f64, tc: f64, h: f64) -> f64 {
+    let (lo, hi) = ((sc - 1.0).max(0.0), (sc + 1.0).min(h));
+    if lo >= hi {
+        return 0.0;
+    }
+    // The cone's kink (the line a = sc through the centre) is a cut too.
+    let mut cuts = [lo, hi, hi, hi, sc.clamp(lo, hi)];
+    let d = (sc * sc + tc * tc).sqrt();
+    if d > (h - 1.0).abs() && d < h + 1.0 && d > 0.0 {
+        // The two crossings of the circles: a-coordinates of m·e ± k·e⊥.
+        let m = (d * d + h * h - 1.0) / (2.0 * d);
+        let k = (h * h - m * m).max(0.0).sqrt();
+        let (ex, ey) = (sc / d, tc / d);
+        cuts[2] = (m * ex - k * ey).clamp(lo, hi);
+        cuts[3] = (m * ex + k * ey).clamp(lo, hi);
+    }
+    cuts.sort_unstable_by(f64::total_cmp);
+    let chord = |a: f64| {
+        let (half_cap, x) = ((h * h - a * a).max(0.0).sqrt(), a - sc);
+        let half_filter = (1.0 - x * x).max(0.0).sqrt();
+        let (b0, b1) = (
+            (-half_cap).max(tc - half_filter),
+            half_cap.min(tc + half_filter),
+        );
+        if b0 >= b1 {
+            0.0
+        } else {
+            3.0 / PI * (cone_chord_primitive(x, b1 - tc) - cone_chord_primitive(x, b0 - tc))
+        }
+    };
+    let mut total = 0.0;
+    for w in cuts.windows(2) {
+        let (a0, len) = (w[0], w[1] - w[0]);
+        if len <= 0.0 {
+            continue;
+        }
+        for &(x, wt) in &super::filter::GL16 {
+            for tau in [0.5 - 0.5 * x, 0.5 + 0.5 * x] {
+                let a = a0 + len * tau * tau * (3.0 - 2.0 * tau);
+                total += 0.5 * wt * 6.0 * len * tau * (1.0 - tau) * chord(a);
+            }
         }
     }
     total
@@ -103,8 +161,21 @@ impl LineTables {
         LineTables {
             half_plane: Table1::new(-1.0, 1.0, NP, cone_half_plane),
             corner: Table2::new((-1.0, 1.0, NC), (-1.0, 1.0, NC), |y, xs, out| {
-                for (o, &x) in out.iter_mut().zip(xs) {
-                    *o = cone_quadrant(x, y);
+                // C(x_i, y) = C(x_{i+1}, y) + ∫_{x_i}^{x_{i+1}} chord(u, y) du, from the right;
+                // the chord's kinks (u = ±√(1 − y²), 0) split the grid intervals they fall in.
+                let k = (1.0 - y * y).max(0.0).sqrt();
+                let n = xs.len();
+                out[n - 1] = 0.0;
+                for i in (0..n - 1).rev() {
+                    let (a, b) = (xs[i], xs[i + 1]);
+                    let mut cuts = vec![a, b];
+                    cuts.extend([-k, 0.0, k].into_iter().filter(|c| *c > a && *c < b));
+                    cuts.sort_unstable_by(f64::total_cmp);
+                    let piece: f64 = cuts
+                        .windows(2)
+                        .map(|w| gauss_legendre(w[0], w[1], |u| cone_chord(u, y)))
+                        .sum();
+                    out[i] = out[i + 1] + piece;
                 }
             }),
         }
@@ -313,8 +384,12 @@ impl Band {
                     let v = c - self.o;
                     let (s, tt) = (v.dot(self.u), v.dot(self.n));
                     if self.round && (s - r < 0.0 || s + r > self.len) {
-                        self.breaks(c, None, breaks);
-                        rays::integrate(Radial::Cone, breaks, |d| [self.ray(c, d), EMPTY])
+                        // Body from the corner table, plus the outer half-discs of the caps.
+                        let hw = 0.5 * (t.1 - t.0);
+                        let tm = tt - 0.5 * (t.0 + t.1);
+                        tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
+                            + cone_half_disc(s - self.len, tm, hw)
+                            + cone_half_disc(-s, tm, hw)
                     } else {
                         tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
                     }
@@ -372,12 +447,14 @@ mod tests {
                 worst = worst.max((t.corner.at(x, y) - cone_quadrant(x, y)).abs());
             }
         }
+        eprintln!("corner table max error {worst:.2e}");
         assert!(worst < 1e-4, "corner table error {worst}");
         let mut worst_p: f64 = 0.0;
         for i in 0..1000 {
             let y = -1.0 + 2.0 * (i as f64 + 0.5) / 1000.0;
             worst_p = worst_p.max((t.half_plane(y) - cone_half_plane(y)).abs());
         }
+        eprintln!("half-plane table max error {worst_p:.2e}");
         assert!(worst_p < 1e-5, "half-plane table error {worst_p}");
         // Quadrants of the whole plane.
         assert!((cone_quadrant(-1.0, -1.0) - 1.0).abs() < 1e-8);

@@ -7,7 +7,8 @@
 //!   Gupta–Sproull tables indexed by perpendicular distance, with a corner table as the
 //!   second index along the line near butt and square ends ([`line`]); filled discs and
 //!   stroked rings from a table in distance from the circle and radius whose large-radius
-//!   limit is the half-plane ([`disc`]); axis-aligned rectangles from the corner table. Every
+//!   limit is the half-plane ([`disc`]); round caps add the closed-form chords of the cone
+//!   over each outer half-disc, integrated once along the line; axis-aligned rectangles from the corner table. Every
 //!   other path goes through the edge table ([`edge`], [`fill`]).
 //! - **`cone:gaussianS`**: the radial Gaussian of standard deviation `S` px truncated at
 //!   radius `4S` ([`filter`]), through the same edge table machinery for every path (it
@@ -24,17 +25,24 @@
 //!
 //! # Error bound (measured; tests named in brackets)
 //!
-//! - Edge table `H` (128 × 128 f32, 64 KiB): max error 2.5e-5 against quadrature for the
-//!   cone and the Gaussian σ = 0.5 [`edge::tests::edge_table_max_error_against_quadrature`];
-//!   a pixel sums two lookups per edge within its reach and angular interval.
-//! - Line tables: half-plane `P` (2048 f32, 8 KiB) error < 1e-5; corner table (128 × 128
-//!   f32, 64 KiB) < 1e-4 [`line::tests::line_tables_error_and_size`].
-//! - Disc table (256 × 64 f32, 64 KiB, radii ≥ 1 px): < 1e-4 for radii 1–1e6 px
-//!   [`disc::tests::disc_table_error_and_size`]; smaller radii, round caps and pixels at the
-//!   canvas border are integrated directly (polar quadrature, < 1e-7).
+//! - Edge table `H` (two 128 × 64 f32 halves, 64 KiB): max error 6.4e-6 for the cone,
+//!   1.6e-5 for the Gaussian σ = 0.5, against quadrature of its definition
+//!   [`edge::tests::edge_table_max_error_against_quadrature`]; a pixel sums two lookups per
+//!   edge within its reach and angular interval.
+//! - Line tables: half-plane `P` (2048 f32, 8 KiB) 1.7e-7; corner table (128 × 128 f32,
+//!   64 KiB) 7.3e-5 [`line::tests::line_tables_error_and_size`].
+//! - Disc table (256 × 64 f32, 64 KiB, radii ≥ 1 px): 6.3e-5 for radii 1–1e6 px
+//!   [`disc::tests::disc_table_error_and_size`]; smaller radii and pixels at the canvas
+//!   border are integrated directly (polar quadrature), round caps by closed-form chords.
 //! - Whole pixels against an independent polar integration with exact ray–shape
-//!   intersections: max error ≤ 1e-3 on lines, discs, rings and general paths
-//!   (`tests/suite/cone.rs`).
+//!   intersections (`tests/suite/cone.rs`), bound 1e-3, measured: lines (100 angles, widths
+//!   0.1–20 px, all caps, ends) 8.0e-5; discs and rings (radii 0.3–500 px) 4.0e-5; stars and
+//!   self-overlapping paths under both rules 2.5e-5; the same paths with the Gaussian 5.9e-5.
+//!
+//! Speed (a generated plot of 5,000 lines of widths 0.25–4 px with every cap and 1,000 discs
+//! and rings, 1024 px, whole `render` including the file write, 2 shared cores): `cone`
+//! 0.26–0.35 s, `supersample:16:cone` 0.84–1.04 s, `exact` 0.15 s, tiny-skia 0.22–0.28 s;
+//! the cone's tables take 0.05 s to build once per process.
 //!
 //! The tables of the cone are built once per process and shared (a [`OnceLock`]); Gaussian
 //! edge tables once per σ.

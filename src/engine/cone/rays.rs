@@ -226,9 +226,11 @@ mod tests {
         });
         assert!((v - 1.0).abs() < 1e-12, "{v}");
         let g = Radial::Gaussian { sigma: 0.5 };
-        let v = integrate(g, &mut vec![-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2], |d| {
-            [ray_slab(c, d, DVec2::X, -5.0, 0.0), EMPTY]
-        });
+        let v = integrate(
+            g,
+            &mut vec![-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2],
+            |d| [ray_slab(c, d, DVec2::X, -5.0, 0.0), EMPTY],
+        );
         assert!((v - 0.5).abs() < 1e-12, "{v}");
     }
 }

@@ -216,6 +216,5 @@ impl PathFill {
                 x = stop + 1;
             }
         }
-        let _ = height;
     }
 }

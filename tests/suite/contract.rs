@@ -81,15 +81,21 @@ fn fill(engine: &mut dyn CoverageEngine, edges: &Edges, rule: FillRule) -> Cover
 }
 
 /// Per-pixel error bound against the truth for the engine's filter, on pixels an edge
-/// reaches: the stratified bound 2/N + 2/N² for supersampling (plus the truth's own), 1e-6
-/// for exact, 1 for one point sample.
+/// reaches: the stratified bound 2/N + 2/N² for supersampling (plus the truth's own, that of
+/// 32 × 32 samples), 1e-6 for exact, the tables' 1e-3 for the cone engine (plus 1e-3 for
+/// its radial Gaussian against the truth's separable one, and the truth's own), 1 for one
+/// point sample.
 fn bound(method: &Method) -> f64 {
     let spec = method.spec();
+    let truth_own = 2.0 / 32.0 + 2.0 / (32.0 * 32.0);
     if spec == "exact" {
         return 1e-6;
     }
+    if spec.starts_with("cone") {
+        return 2e-3 + truth_own;
+    }
     match spec.split(':').nth(1).and_then(|n| n.parse::<f64>().ok()) {
-        Some(n) => 2.0 / n + 2.0 / (n * n) + 2.0 / 32.0,
+        Some(n) => 2.0 / n + 2.0 / (n * n) + truth_own,
         None => 1.0,
     }
 }

@@ -91,7 +91,8 @@ impl Primitive {
                         PathEl::Close => {}
                     }
                 }
-                if moves != 1 || (lines && cubics) {
+                // A rectangle is at most a move, four lines and a close.
+                if moves != 1 || (lines && cubics) || (lines && path.elements().len() > 6) {
                     return None;
                 }
                 let device = path.transformed(&transform);
@@ -203,6 +204,9 @@ pub fn rect_of(path: &Path) -> Option<(DVec2, DVec2)> {
     let PathEl::MoveTo(start) = *els.first()? else {
         return None;
     };
+    if els.len() > 6 {
+        return None;
+    }
     let mut corners = vec![start];
     for el in &els[1..] {
         match *el {

@@ -10,6 +10,7 @@ use crate::engine::{CoverageEngine, ExactEngine, Filter, PointEngine, Supersampl
 use crate::geometry::PrimitiveKind;
 use crate::pipeline::{render_parallel, RenderOptions};
 use crate::scene::Scene;
+use crate::scene_methods::{ABuffer, Fxaa, SceneRenderer, Ssaa};
 use crate::{Error, Result};
 use std::fmt;
 use std::sync::Arc;
@@ -57,6 +58,34 @@ pub static REGISTRY: &[Entry] = &[
         ],
         parse: |args| SupersampleEngine::from_args(args).map(Renderer::engine),
     },
+    Entry {
+        name: "abuffer",
+        syntax: "abuffer:N:PATTERN",
+        summary: "A-buffer: N (4–64) sample masks per partial pixel, resolved per sample in \
+                  paint order (no seams)",
+        examples: &[
+            "abuffer:16:rgss",
+            "abuffer:4:grid",
+            "abuffer:8:checker",
+            "abuffer:32:quincunx",
+            "abuffer:64:halton",
+        ],
+        parse: |args| ABuffer::from_args(args).map(Renderer::scene_with),
+    },
+    Entry {
+        name: "ssaa",
+        syntax: "ssaa:N:FILTER[:PATTERN]",
+        summary: "scene truth: N×N samples of the composited scene, weighted by FILTER",
+        examples: &["ssaa:4:box", "ssaa:3:tent:rgss", "ssaa:2:cone:halton"],
+        parse: |args| Ssaa::from_args(args).map(Renderer::scene_with),
+    },
+    Entry {
+        name: "fxaa",
+        syntax: "fxaa",
+        summary: "point sampling, then FXAA 3.11 (quality preset 12): the post-process baseline",
+        examples: &["fxaa"],
+        parse: |args| no_args("fxaa", args).map(|_| Renderer::scene_with(Fxaa)),
+    },
     #[cfg(feature = "tiny-skia")]
     Entry {
         name: "tiny-skia",
@@ -80,7 +109,7 @@ pub static REGISTRY: &[Entry] = &[
 ];
 
 /// Methods that are planned but not built yet, so that asking for them gives a clear answer.
-const PLANNED: &[&str] = &["abuffer", "ssaa", "exact-scene", "fxaa", "cone"];
+const PLANNED: &[&str] = &["exact-scene", "cone"];
 
 fn no_args(name: &str, args: &[&str]) -> Result<()> {
     match args {
@@ -96,6 +125,8 @@ enum Renderer {
     Engine(Arc<dyn CoverageEngine>),
     /// A renderer of the scene as a whole.
     Scene(fn(&Scene, &RenderOptions) -> Result<Image>),
+    /// A renderer of the scene as a whole, with settings (N, pattern, filter).
+    SceneWith(Arc<dyn SceneRenderer>),
     /// A renderer that needs the SVG text (resvg parses it itself).
     Document(fn(&str, &Scene, &RenderOptions) -> Result<Image>),
 }
@@ -103,6 +134,10 @@ enum Renderer {
 impl Renderer {
     fn engine(engine: impl CoverageEngine + 'static) -> Renderer {
         Renderer::Engine(Arc::new(engine))
+    }
+
+    fn scene_with(renderer: impl SceneRenderer + 'static) -> Renderer {
+        Renderer::SceneWith(Arc::new(renderer))
     }
 }
 
@@ -131,6 +166,7 @@ impl std::str::FromStr for Method {
             // Engines spell their settings canonically (defaults left out).
             let spec = match &renderer {
                 Renderer::Engine(e) => e.name(),
+                Renderer::SceneWith(r) => r.spec(),
                 _ => spec.to_string(),
             };
             return Ok(Method { spec, renderer });
@@ -183,11 +219,12 @@ impl Method {
         &self.spec
     }
 
-    /// The filter its values integrate (box for every non-engine method), which selects
-    /// its ground truth.
+    /// The filter its values integrate (box for the reference renderers, the A-buffer and
+    /// FXAA; the given filter for `ssaa`), which selects its ground truth.
     pub fn filter(&self) -> Filter {
         match &self.renderer {
             Renderer::Engine(e) => e.filter(),
+            Renderer::SceneWith(r) => r.filter(),
             _ => Filter::Box,
         }
     }
@@ -243,6 +280,7 @@ pub fn render(scene: &Scene, method: &Method, options: &RenderOptions) -> Result
     match &method.renderer {
         Renderer::Engine(e) => render_parallel(scene, &**e, options),
         Renderer::Scene(f) => f(scene, options),
+        Renderer::SceneWith(r) => r.render(scene, options),
         Renderer::Document(_) => Err(Error::Method(format!(
             "`{method}` renders the SVG text itself: use render_document"
         ))),
@@ -269,7 +307,7 @@ mod tests {
     #[test]
     fn every_entry_parses_its_own_example() {
         for e in REGISTRY {
-            let spec = e.syntax.replace("[:PATTERN]", "");
+            let spec = e.syntax.replace("[:PATTERN]", "").replace(":PATTERN", ":grid");
             let spec = spec.replace(":N", ":4").replace(":FILTER", ":box");
             let m: Method = spec.parse().unwrap_or_else(|err| panic!("{spec}: {err}"));
             assert_eq!(m.spec(), spec);
@@ -282,6 +320,10 @@ mod tests {
         assert!(e.to_string().contains("between 1 and"), "{e}");
         let e = "exact:3".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("no arguments"), "{e}");
+        let e = "abuffer:8:rooks".parse::<Method>().unwrap_err();
+        assert!(e.to_string().contains("cannot have 8 samples"), "{e}");
+        let e = "abuffer:16".parse::<Method>().unwrap_err();
+        assert!(e.to_string().contains("abuffer:N:PATTERN"), "{e}");
         let e = "cone".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("not built yet"), "{e}");
         let e = "nonsense".parse::<Method>().unwrap_err();
@@ -294,5 +336,11 @@ mod tests {
         assert_eq!(m.filter(), Filter::Cone);
         assert_eq!(Method::exact().filter(), Filter::Box);
         assert_eq!(Method::exact().claims(), vec![PrimitiveKind::Rect]);
+        for spec in ["abuffer:16:rgss", "fxaa", "ssaa:4:box"] {
+            assert_eq!(spec.parse::<Method>().unwrap().filter(), Filter::Box, "{spec}");
+        }
+        let m: Method = "ssaa:4:mitchell:halton".parse().unwrap();
+        assert_eq!(m.filter(), Filter::Mitchell);
+        assert_eq!(m.spec(), "ssaa:4:mitchell:halton");
     }
 }

@@ -1,0 +1,504 @@
+//! Per-sample compositing of one band of rows, kept sparse: the A-buffer's resolve.
+//!
+//! A pixel is *uniform* (every sample has the same colour, held in the pixel) until a
+//! fragment that covers some of its samples arrives; then it holds its samples as *parts*:
+//! disjoint masks that together are every sample, each with one colour. A fragment splits
+//! the parts it meets and composites onto the covered side; a full-coverage span composites
+//! onto every part (an opaque one makes the pixel uniform again); parts of bit-identical
+//! colour merge, and a pixel back to one part is uniform again. So two complementary
+//! fragments of one colour leave exactly that colour, and a pixel with one fragment over
+//! spans costs two parts, never `N` samples. Per-sample work (more than two parts) happens
+//! only where two or more items are partial.
+//!
+//! Group layers are the same per sample: a layer holds uniform pixels and parts of its own;
+//! popping it composites each of its pixels onto the pixel below, part by part (the
+//! intersections of the two partitions), so a layer has per-sample state only where it has
+//! fragments. Every colour is composited with the one [`over`]; the value of a pixel is the
+//! mean of its samples, `Σ |mask| · colour / N` (in f64: exact when the parts agree).
+
+use crate::budget::Budget;
+use crate::composite::{linear_to_srgb, over, ColorSpace};
+use crate::Result;
+use std::ops::Range;
+
+/// No per-sample state: the pixel is uniform.
+const NONE: u32 = u32::MAX;
+
+/// Disjoint sample masks with their colours (premultiplied), together every sample.
+type Parts = Vec<(u64, [f32; 4])>;
+
+/// Pixels `x0..x1 × y0..y1` (band-relative rows) written to in a layer.
+#[derive(Clone, Copy, Debug)]
+struct Dirty {
+    x0: u32,
+    y0: u32,
+    x1: u32,
+    y1: u32,
+}
+
+impl Dirty {
+    const EMPTY: Dirty = Dirty {
+        x0: u32::MAX,
+        y0: u32::MAX,
+        x1: 0,
+        y1: 0,
+    };
+
+    fn add(&mut self, x0: u32, x1: u32, y: u32) {
+        self.x0 = self.x0.min(x0);
+        self.x1 = self.x1.max(x1);
+        self.y0 = self.y0.min(y);
+        self.y1 = self.y1.max(y + 1);
+    }
+
+    fn union(&mut self, o: Dirty) {
+        if o.y0 < o.y1 {
+            self.add(o.x0, o.x1, o.y0);
+            self.add(o.x0, o.x1, o.y1 - 1);
+        }
+    }
+}
+
+/// One layer's pixels and per-pixel state (both allocated on first use).
+#[derive(Debug, Default)]
+struct Layer {
+    pixels: Vec<[f32; 4]>,
+    index: Vec<u32>,
+    dirty: Option<Dirty>,
+}
+
+/// The per-sample compositor of rows `rows` of a `width`-wide canvas (see the module
+/// documentation). Its allocations are charged to the budget and released when it drops.
+pub(crate) struct SampleCompositor<'a> {
+    width: u32,
+    rows: Range<u32>,
+    space: ColorSpace,
+    full: u64,
+    count: u32,
+    base: &'a mut [[f32; 4]],
+    /// `layers[0].index` is the base's state; `layers[d]` (d ≥ 1) a group layer.
+    layers: Vec<Layer>,
+    depth: usize,
+    states: Vec<Parts>,
+    free: Vec<u32>,
+    budget: &'a Budget,
+    charged: u64,
+}
+
+impl Drop for SampleCompositor<'_> {
+    fn drop(&mut self) {
+        self.budget.release(self.charged);
+    }
+}
+
+/// Bytes charged per state (its vector and, on average, a few parts).
+const STATE_BYTES: u64 = 24 + 4 * 24;
+
+impl<'a> SampleCompositor<'a> {
+    /// A compositor onto `base` (rows `rows`, row-major) with `count` samples per pixel
+    /// (`full` their mask).
+    pub fn new(
+        base: &'a mut [[f32; 4]],
+        width: u32,
+        rows: Range<u32>,
+        space: ColorSpace,
+        full: u64,
+        count: u32,
+        budget: &'a Budget,
+    ) -> Self {
+        SampleCompositor {
+            width,
+            rows,
+            space,
+            full,
+            count,
+            base,
+            layers: vec![Layer::default()],
+            depth: 0,
+            states: Vec::new(),
+            free: Vec::new(),
+            budget,
+            charged: 0,
+        }
+    }
+
+    fn charge(&mut self, what: &str, bytes: u64) -> Result<()> {
+        self.budget.charge(what, bytes)?;
+        self.charged += bytes;
+        Ok(())
+    }
+
+    /// Make sure layer `d` has its pixels (d ≥ 1) and state index.
+    fn ensure(&mut self, d: usize) -> Result<()> {
+        let n = self.base.len();
+        if d > 0 && self.layers[d].pixels.is_empty() {
+            self.charge("a group layer", 16 * n as u64)?;
+            self.layers[d].pixels = vec![[0.0; 4]; n];
+        }
+        if self.layers[d].index.is_empty() {
+            self.charge("the per-sample index of a band", 4 * n as u64)?;
+            self.layers[d].index = vec![NONE; n];
+        }
+        Ok(())
+    }
+
+    /// A new state holding `parts`.
+    fn new_state(&mut self, parts: &[(u64, [f32; 4])]) -> Result<u32> {
+        if let Some(i) = self.free.pop() {
+            let s = &mut self.states[i as usize];
+            s.clear();
+            s.extend_from_slice(parts);
+            return Ok(i);
+        }
+        self.charge("per-sample state", STATE_BYTES)?;
+        self.states.push(parts.to_vec());
+        Ok(self.states.len() as u32 - 1)
+    }
+
+    /// Start a group layer.
+    pub fn push_layer(&mut self) {
+        self.depth += 1;
+        if self.layers.len() <= self.depth {
+            self.layers.push(Layer::default());
+        }
+    }
+
+    /// Full coverage of pixels `x0..x1` of row `y` (absolute) by `paint` (premultiplied).
+    pub fn span(&mut self, y: u32, x0: u32, x1: u32, paint: [f32; 4]) -> Result<()> {
+        let d = self.depth;
+        self.ensure_pixels(d)?;
+        let ry = y - self.rows.start;
+        let row = (ry * self.width) as usize;
+        let layer = &mut self.layers[d];
+        if let Some(dirty) = &mut layer.dirty {
+            dirty.add(x0, x1, ry);
+        }
+        let pixels = if d == 0 {
+            &mut self.base[..]
+        } else {
+            &mut layer.pixels[..]
+        };
+        let opaque = paint[3] >= 1.0;
+        for i in row + x0 as usize..row + x1 as usize {
+            let slot = layer.index.get(i).copied().unwrap_or(NONE);
+            if slot == NONE {
+                if opaque {
+                    pixels[i] = paint;
+                } else {
+                    over(&mut pixels[i], paint);
+                }
+                continue;
+            }
+            let parts = &mut self.states[slot as usize];
+            if opaque {
+                pixels[i] = paint;
+                layer.index[i] = NONE;
+                self.free.push(slot);
+                continue;
+            }
+            for (_, c) in parts.iter_mut() {
+                over(c, paint);
+            }
+            if merge(parts) {
+                pixels[i] = parts[0].1;
+                layer.index[i] = NONE;
+                self.free.push(slot);
+            }
+        }
+        Ok(())
+    }
+
+    /// Layer `d`'s pixels allocated (d ≥ 1) and its dirty rectangle tracked.
+    fn ensure_pixels(&mut self, d: usize) -> Result<()> {
+        if d > 0 && self.layers[d].pixels.is_empty() {
+            self.charge("a group layer", 16 * self.base.len() as u64)?;
+            self.layers[d].pixels = vec![[0.0; 4]; self.base.len()];
+        }
+        if d > 0 && self.layers[d].dirty.is_none() {
+            self.layers[d].dirty = Some(Dirty::EMPTY);
+        }
+        Ok(())
+    }
+
+    /// The samples `mask` (neither none nor all) of pixel `(x, y)` covered by `paint`.
+    pub fn fragment(&mut self, y: u32, x: u32, mask: u64, paint: [f32; 4]) -> Result<()> {
+        let d = self.depth;
+        self.ensure_pixels(d)?;
+        self.ensure(d)?;
+        let ry = y - self.rows.start;
+        let i = (ry * self.width + x) as usize;
+        if let Some(dirty) = &mut self.layers[d].dirty {
+            dirty.add(x, x + 1, ry);
+        }
+        let slot = self.layers[d].index[i];
+        let full = self.full;
+        if slot == NONE {
+            let pixels = if d == 0 {
+                &mut self.base[..]
+            } else {
+                &mut self.layers[d].pixels[..]
+            };
+            let below = pixels[i];
+            let mut covered = below;
+            over(&mut covered, paint);
+            if covered == below {
+                return Ok(());
+            }
+            let s = self.new_state(&[(mask, covered), (full & !mask, below)])?;
+            self.layers[d].index[i] = s;
+            return Ok(());
+        }
+        let parts = &mut self.states[slot as usize];
+        let n = parts.len();
+        for k in 0..n {
+            let (m, c) = parts[k];
+            let inter = m & mask;
+            if inter == 0 {
+                continue;
+            }
+            let mut covered = c;
+            over(&mut covered, paint);
+            if inter == m {
+                parts[k].1 = covered;
+            } else {
+                parts[k].0 = m & !mask;
+                parts.push((inter, covered));
+            }
+        }
+        if merge(parts) {
+            let c = parts[0].1;
+            self.set_uniform(d, i, c);
+        }
+        Ok(())
+    }
+
+    /// Make pixel `i` of layer `d` uniform with colour `c`, freeing its state.
+    fn set_uniform(&mut self, d: usize, i: usize, c: [f32; 4]) {
+        let layer = &mut self.layers[d];
+        let slot = std::mem::replace(&mut layer.index[i], NONE);
+        if slot != NONE {
+            self.free.push(slot);
+        }
+        if d == 0 {
+            self.base[i] = c;
+        } else {
+            layer.pixels[i] = c;
+        }
+    }
+
+    /// Composite the top layer onto the one below with `opacity`, per sample, and clear it.
+    pub fn pop_layer(&mut self, opacity: f32) -> Result<()> {
+        assert!(self.depth > 0, "pop_layer without push_layer");
+        let top = self.depth;
+        self.depth -= 1;
+        let below = self.depth;
+        let Some(dirty) = self.layers[top].dirty.take() else {
+            return Ok(());
+        };
+        if dirty.y0 >= dirty.y1 {
+            return Ok(());
+        }
+        self.ensure_pixels(below)?;
+        if let Some(d) = &mut self.layers[below].dirty {
+            d.union(dirty);
+        }
+        let w = self.width as usize;
+        let full = self.full;
+        let mut src_parts: Parts = Vec::new();
+        let mut dst_parts: Parts = Vec::new();
+        let mut out: Parts = Vec::new();
+        for y in dirty.y0..dirty.y1 {
+            for x in dirty.x0..dirty.x1 {
+                let i = y as usize * w + x as usize;
+                let src_slot = self.layers[top].index.get(i).copied().unwrap_or(NONE);
+                let src_pixel = std::mem::replace(&mut self.layers[top].pixels[i], [0.0; 4]);
+                if src_slot != NONE {
+                    self.layers[top].index[i] = NONE;
+                    self.free.push(src_slot);
+                }
+                let dst_slot = self.layers[below].index.get(i).copied().unwrap_or(NONE);
+                if src_slot == NONE {
+                    let src = src_pixel.map(|v| v * opacity);
+                    if src[3] == 0.0 && src[..3].iter().all(|&v| v == 0.0) {
+                        continue;
+                    }
+                    if dst_slot == NONE {
+                        let dst = if below == 0 {
+                            &mut self.base[i]
+                        } else {
+                            &mut self.layers[below].pixels[i]
+                        };
+                        over(dst, src);
+                        continue;
+                    }
+                    src_parts.clear();
+                    src_parts.push((full, src));
+                } else {
+                    src_parts.clear();
+                    src_parts.extend(
+                        self.states[src_slot as usize]
+                            .iter()
+                            .map(|&(m, c)| (m, c.map(|v| v * opacity))),
+                    );
+                }
+                dst_parts.clear();
+                if dst_slot == NONE {
+                    let dst = if below == 0 {
+                        self.base[i]
+                    } else {
+                        self.layers[below].pixels[i]
+                    };
+                    dst_parts.push((full, dst));
+                } else {
+                    dst_parts.extend_from_slice(&self.states[dst_slot as usize]);
+                }
+                out.clear();
+                for &(dm, dc) in &dst_parts {
+                    for &(sm, sc) in &src_parts {
+                        let inter = dm & sm;
+                        if inter != 0 {
+                            let mut c = dc;
+                            over(&mut c, sc);
+                            out.push((inter, c));
+                        }
+                    }
+                }
+                if merge(&mut out) {
+                    self.set_uniform(below, i, out[0].1);
+                } else if dst_slot == NONE {
+                    self.ensure(below)?;
+                    let s = self.new_state(&out)?;
+                    self.layers[below].index[i] = s;
+                } else {
+                    let s = &mut self.states[dst_slot as usize];
+                    s.clear();
+                    s.extend_from_slice(&out);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Close open layers, write the mean of every pixel's samples into the band and encode
+    /// it as sRGB.
+    pub fn finish(mut self) -> Result<()> {
+        while self.depth > 0 {
+            self.pop_layer(1.0)?;
+        }
+        let count = self.count as f64;
+        let index = std::mem::take(&mut self.layers[0].index);
+        for (i, &slot) in index.iter().enumerate() {
+            if slot != NONE {
+                self.base[i] = mean(&self.states[slot as usize], count);
+            }
+        }
+        if self.space == ColorSpace::Linear {
+            for p in self.base.iter_mut() {
+                *p = encode_linear(*p);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Merge parts of bit-identical colour; whether one part is left (the pixel is uniform).
+fn merge(parts: &mut Parts) -> bool {
+    let mut k = 0;
+    while k < parts.len() {
+        let mut j = k + 1;
+        while j < parts.len() {
+            if parts[j].1 == parts[k].1 {
+                parts[k].0 |= parts[j].0;
+                parts.swap_remove(j);
+            } else {
+                j += 1;
+            }
+        }
+        k += 1;
+    }
+    parts.len() == 1
+}
+
+/// The mean of the samples: `Σ |mask| · colour / count`, in f64.
+fn mean(parts: &Parts, count: f64) -> [f32; 4] {
+    let mut sum = [0.0f64; 4];
+    for &(m, c) in parts {
+        let k = m.count_ones() as f64;
+        for i in 0..4 {
+            sum[i] += k * c[i] as f64;
+        }
+    }
+    sum.map(|v| (v / count) as f32)
+}
+
+/// A premultiplied linear-light pixel re-encoded as premultiplied sRGB (the compositor's
+/// own encoding, which is private to it).
+pub(crate) fn encode_linear(p: [f32; 4]) -> [f32; 4] {
+    let a = p[3];
+    if a <= 0.0 {
+        return [0.0; 4];
+    }
+    let enc = |v: f32| linear_to_srgb((v / a).clamp(0.0, 1.0)) * a;
+    [enc(p[0]), enc(p[1]), enc(p[2]), a]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RED: [f32; 4] = [1.0, 0.0, 0.0, 1.0];
+    const HALF_BLUE: [f32; 4] = [0.0, 0.0, 0.5, 0.5];
+
+    fn band(f: impl FnOnce(&mut SampleCompositor<'_>)) -> Vec<[f32; 4]> {
+        let budget = Budget::unlimited();
+        let mut px = vec![[1.0f32; 4]; 4];
+        let mut c = SampleCompositor::new(&mut px, 4, 0..1, ColorSpace::Srgb, 0xffff, 16, &budget);
+        f(&mut c);
+        c.finish().unwrap();
+        px
+    }
+
+    #[test]
+    fn complementary_fragments_leave_their_colour_exactly() {
+        let px = band(|c| {
+            c.fragment(0, 1, 0x00ff, RED).unwrap();
+            c.fragment(0, 1, 0xff00, RED).unwrap();
+        });
+        assert_eq!(px[1], RED);
+        assert_eq!(px[0], [1.0; 4]);
+    }
+
+    #[test]
+    fn overlapping_fragments_composite_per_sample() {
+        // Two half-covering fragments on the same 8 samples: 8 samples red then blue, 8 white.
+        let px = band(|c| {
+            c.fragment(0, 0, 0x00ff, RED).unwrap();
+            c.fragment(0, 0, 0x00ff, HALF_BLUE).unwrap();
+        });
+        let mut s = RED;
+        over(&mut s, HALF_BLUE);
+        let want: Vec<f32> = (0..4).map(|i| (s[i] + 1.0) / 2.0).collect();
+        for i in 0..4 {
+            assert!((px[0][i] - want[i]).abs() < 1e-6, "{:?}", px[0]);
+        }
+    }
+
+    #[test]
+    fn layers_composite_per_sample() {
+        // A layer of two complementary opaque halves at opacity ½ over white: ½ red + ½ white
+        // everywhere, no seam.
+        let px = band(|c| {
+            c.push_layer();
+            c.fragment(0, 2, 0x0f0f, RED).unwrap();
+            c.fragment(0, 2, 0xf0f0, RED).unwrap();
+            c.pop_layer(0.5).unwrap();
+        });
+        assert_eq!(px[2], [1.0, 0.5, 0.5, 1.0]);
+        let px = band(|c| {
+            c.push_layer();
+            c.fragment(0, 2, 0x0f0f, RED).unwrap();
+            c.pop_layer(0.5).unwrap();
+        });
+        assert_eq!(px[2], [1.0, 0.75, 0.75, 1.0]);
+    }
+}

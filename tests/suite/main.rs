@@ -5,6 +5,7 @@ mod common;
 mod support;
 
 mod cli;
+mod abuffer;
 mod closed_forms;
 mod compositing;
 mod contract;

@@ -307,7 +307,10 @@ mod tests {
     #[test]
     fn every_entry_parses_its_own_example() {
         for e in REGISTRY {
-            let spec = e.syntax.replace("[:PATTERN]", "").replace(":PATTERN", ":grid");
+            let spec = e
+                .syntax
+                .replace("[:PATTERN]", "")
+                .replace(":PATTERN", ":grid");
             let spec = spec.replace(":N", ":4").replace(":FILTER", ":box");
             let m: Method = spec.parse().unwrap_or_else(|err| panic!("{spec}: {err}"));
             assert_eq!(m.spec(), spec);
@@ -337,7 +340,11 @@ mod tests {
         assert_eq!(Method::exact().filter(), Filter::Box);
         assert_eq!(Method::exact().claims(), vec![PrimitiveKind::Rect]);
         for spec in ["abuffer:16:rgss", "fxaa", "ssaa:4:box"] {
-            assert_eq!(spec.parse::<Method>().unwrap().filter(), Filter::Box, "{spec}");
+            assert_eq!(
+                spec.parse::<Method>().unwrap().filter(),
+                Filter::Box,
+                "{spec}"
+            );
         }
         let m: Method = "ssaa:4:mitchell:halton".parse().unwrap();
         assert_eq!(m.filter(), Filter::Mitchell);

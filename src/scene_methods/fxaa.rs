@@ -95,98 +95,95 @@ pub fn fxaa(image: &Image) -> Image {
     };
     let luma_at = |px: f32, py: f32| bilinear(px, py, &|i| [lumas[i], 0.0, 0.0, 0.0])[0];
     let mut out = image.clone();
-    out.data
-        .par_chunks_mut(w)
-        .enumerate()
-        .for_each(|(y, row)| {
-            for (x, px) in row.iter_mut().enumerate() {
-                let (xi, yi) = (x as i64, y as i64);
-                let m = l(xi, yi);
-                let (n, s, e, wl) = (l(xi, yi - 1), l(xi, yi + 1), l(xi + 1, yi), l(xi - 1, yi));
-                let max = m.max(n).max(s).max(e).max(wl);
-                let min = m.min(n).min(s).min(e).min(wl);
-                let range = max - min;
-                if range < EDGE_THRESHOLD_MIN.max(max * EDGE_THRESHOLD) {
-                    continue;
-                }
-                let (nw, ne) = (l(xi - 1, yi - 1), l(xi + 1, yi - 1));
-                let (sw, se) = (l(xi - 1, yi + 1), l(xi + 1, yi + 1));
-                // Sub-pixel aliasing.
-                let low_pass = (2.0 * (n + s + e + wl) + nw + ne + sw + se) / 12.0;
-                let c = ((low_pass - m).abs() / range).clamp(0.0, 1.0);
-                let smooth = (-2.0 * c + 3.0) * c * c;
-                let subpix = smooth * smooth * SUBPIX;
-                // Edge direction: a horizontal edge has large second differences down columns.
-                let horizontal_edge = (-2.0 * wl + nw + sw).abs()
-                    + 2.0 * (-2.0 * m + n + s).abs()
-                    + (-2.0 * e + ne + se).abs();
-                let vertical_edge = (-2.0 * n + nw + ne).abs()
-                    + 2.0 * (-2.0 * m + wl + e).abs()
-                    + (-2.0 * s + sw + se).abs();
-                let horizontal = horizontal_edge >= vertical_edge;
-                // The two neighbours across the edge, and the step across it.
-                let (before, after) = if horizontal { (n, s) } else { (wl, e) };
-                let (grad_before, grad_after) = ((before - m).abs(), (after - m).abs());
-                let toward_before = grad_before >= grad_after;
-                let gradient = grad_before.max(grad_after);
-                let step_across: f32 = if toward_before { -1.0 } else { 1.0 };
-                let pair = if toward_before { before } else { after };
-                let pair_mean = 0.5 * (pair + m);
-                // Start on the boundary between the pixel and that neighbour.
-                let (cx, cy) = (x as f32 + 0.5, y as f32 + 0.5);
-                let (mut bx, mut by) = (cx, cy);
-                let (dx, dy) = if horizontal {
-                    by += 0.5 * step_across;
-                    (1.0, 0.0)
-                } else {
-                    bx += 0.5 * step_across;
-                    (0.0, 1.0)
-                };
-                let threshold = gradient / 4.0;
-                let centre_below = m - pair_mean < 0.0;
-                let (mut nx, mut ny) = (bx - dx * STEPS[0], by - dy * STEPS[0]);
-                let (mut qx, mut qy) = (bx + dx * STEPS[0], by + dy * STEPS[0]);
-                let mut end_n = luma_at(nx, ny) - pair_mean;
-                let mut end_p = luma_at(qx, qy) - pair_mean;
-                let mut done_n = end_n.abs() >= threshold;
-                let mut done_p = end_p.abs() >= threshold;
-                for &step in &STEPS[1..] {
-                    if done_n && done_p {
-                        break;
-                    }
-                    if !done_n {
-                        nx -= dx * step;
-                        ny -= dy * step;
-                        end_n = luma_at(nx, ny) - pair_mean;
-                        done_n = end_n.abs() >= threshold;
-                    }
-                    if !done_p {
-                        qx += dx * step;
-                        qy += dy * step;
-                        end_p = luma_at(qx, qy) - pair_mean;
-                        done_p = end_p.abs() >= threshold;
-                    }
-                }
-                let (dist_n, dist_p) = if horizontal {
-                    (cx - nx, qx - cx)
-                } else {
-                    (cy - ny, qy - cy)
-                };
-                let nearer_n = dist_n < dist_p;
-                let dist = dist_n.min(dist_p);
-                let span = dist_n + dist_p;
-                let end = if nearer_n { end_n } else { end_p };
-                let good = (end < 0.0) != centre_below;
-                let offset = if good { 0.5 - dist / span } else { 0.0 };
-                let offset = offset.max(subpix);
-                let (sx, sy) = if horizontal {
-                    (cx, cy + offset * step_across)
-                } else {
-                    (cx + offset * step_across, cy)
-                };
-                *px = bilinear(sx, sy, &|i| image.data[i]);
+    out.data.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+        for (x, px) in row.iter_mut().enumerate() {
+            let (xi, yi) = (x as i64, y as i64);
+            let m = l(xi, yi);
+            let (n, s, e, wl) = (l(xi, yi - 1), l(xi, yi + 1), l(xi + 1, yi), l(xi - 1, yi));
+            let max = m.max(n).max(s).max(e).max(wl);
+            let min = m.min(n).min(s).min(e).min(wl);
+            let range = max - min;
+            if range < EDGE_THRESHOLD_MIN.max(max * EDGE_THRESHOLD) {
+                continue;
             }
-        });
+            let (nw, ne) = (l(xi - 1, yi - 1), l(xi + 1, yi - 1));
+            let (sw, se) = (l(xi - 1, yi + 1), l(xi + 1, yi + 1));
+            // Sub-pixel aliasing.
+            let low_pass = (2.0 * (n + s + e + wl) + nw + ne + sw + se) / 12.0;
+            let c = ((low_pass - m).abs() / range).clamp(0.0, 1.0);
+            let smooth = (-2.0 * c + 3.0) * c * c;
+            let subpix = smooth * smooth * SUBPIX;
+            // Edge direction: a horizontal edge has large second differences down columns.
+            let horizontal_edge = (-2.0 * wl + nw + sw).abs()
+                + 2.0 * (-2.0 * m + n + s).abs()
+                + (-2.0 * e + ne + se).abs();
+            let vertical_edge = (-2.0 * n + nw + ne).abs()
+                + 2.0 * (-2.0 * m + wl + e).abs()
+                + (-2.0 * s + sw + se).abs();
+            let horizontal = horizontal_edge >= vertical_edge;
+            // The two neighbours across the edge, and the step across it.
+            let (before, after) = if horizontal { (n, s) } else { (wl, e) };
+            let (grad_before, grad_after) = ((before - m).abs(), (after - m).abs());
+            let toward_before = grad_before >= grad_after;
+            let gradient = grad_before.max(grad_after);
+            let step_across: f32 = if toward_before { -1.0 } else { 1.0 };
+            let pair = if toward_before { before } else { after };
+            let pair_mean = 0.5 * (pair + m);
+            // Start on the boundary between the pixel and that neighbour.
+            let (cx, cy) = (x as f32 + 0.5, y as f32 + 0.5);
+            let (mut bx, mut by) = (cx, cy);
+            let (dx, dy) = if horizontal {
+                by += 0.5 * step_across;
+                (1.0, 0.0)
+            } else {
+                bx += 0.5 * step_across;
+                (0.0, 1.0)
+            };
+            let threshold = gradient / 4.0;
+            let centre_below = m - pair_mean < 0.0;
+            let (mut nx, mut ny) = (bx - dx * STEPS[0], by - dy * STEPS[0]);
+            let (mut qx, mut qy) = (bx + dx * STEPS[0], by + dy * STEPS[0]);
+            let mut end_n = luma_at(nx, ny) - pair_mean;
+            let mut end_p = luma_at(qx, qy) - pair_mean;
+            let mut done_n = end_n.abs() >= threshold;
+            let mut done_p = end_p.abs() >= threshold;
+            for &step in &STEPS[1..] {
+                if done_n && done_p {
+                    break;
+                }
+                if !done_n {
+                    nx -= dx * step;
+                    ny -= dy * step;
+                    end_n = luma_at(nx, ny) - pair_mean;
+                    done_n = end_n.abs() >= threshold;
+                }
+                if !done_p {
+                    qx += dx * step;
+                    qy += dy * step;
+                    end_p = luma_at(qx, qy) - pair_mean;
+                    done_p = end_p.abs() >= threshold;
+                }
+            }
+            let (dist_n, dist_p) = if horizontal {
+                (cx - nx, qx - cx)
+            } else {
+                (cy - ny, qy - cy)
+            };
+            let nearer_n = dist_n < dist_p;
+            let dist = dist_n.min(dist_p);
+            let span = dist_n + dist_p;
+            let end = if nearer_n { end_n } else { end_p };
+            let good = (end < 0.0) != centre_below;
+            let offset = if good { 0.5 - dist / span } else { 0.0 };
+            let offset = offset.max(subpix);
+            let (sx, sy) = if horizontal {
+                (cx, cy + offset * step_across)
+            } else {
+                (cx + offset * step_across, cy)
+            };
+            *px = bilinear(sx, sy, &|i| image.data[i]);
+        }
+    });
     out
 }
 

@@ -112,7 +112,11 @@ impl SampleSet {
         let count = points.len() as u32;
         SampleSet {
             rows,
-            full: if count == 64 { u64::MAX } else { (1 << count) - 1 },
+            full: if count == 64 {
+                u64::MAX
+            } else {
+                (1 << count) - 1
+            },
             count,
         }
     }
@@ -142,7 +146,11 @@ fn first_at(x: f64, s: f64, limit: i64) -> i64 {
     if x.is_nan() || x >= limit as f64 + 2.0 {
         return limit + 1;
     }
-    let mut p = (x - s).ceil().max(-2.0);
+    // ⌈x − s⌉ without a libm call (x − s ≥ −s > −1 for clipped crossings), then corrected
+    // so that the comparison with the exact sample position decides.
+    let d = (x - s).max(-2.0);
+    let t = d as i64 as f64;
+    let mut p = if t < d { t + 1.0 } else { t };
     while (p - 1.0) + s >= x {
         p -= 1.0;
     }
@@ -158,7 +166,9 @@ pub(crate) struct MaskSweep {
     sweep: ActiveSegments,
     crossings: Vec<(f64, i32)>,
     intervals: Vec<(f64, f64)>,
-    events: Vec<(u32, u64)>,
+    /// Per pixel of the row (and one past the end): the masks starting there minus those
+    /// ending there. Zero outside `touched` between rows.
+    diff: Vec<u64>,
 }
 
 impl MaskSweep {
@@ -194,8 +204,11 @@ impl MaskSweep {
             return;
         }
         let w = width as i64;
+        if self.diff.len() < width as usize + 1 {
+            self.diff.resize(width as usize + 1, 0);
+        }
         for y in y0..y1 {
-            self.events.clear();
+            let mut touched = (u32::MAX, 0u32);
             for row in &set.rows {
                 self.sweep.crossings(y as f64 + row.y, &mut self.crossings);
                 // The inside intervals [a, b) of this sample row, merged.
@@ -218,44 +231,66 @@ impl MaskSweep {
                     self.intervals.push((a, f64::INFINITY));
                 }
                 for &(a, b) in &self.intervals {
-                    push_interval(a, b, row, w, &mut self.events);
+                    push_interval(a, b, row, w, &mut self.diff, &mut touched);
                 }
             }
-            if self.events.is_empty() {
+            if touched.0 >= touched.1 {
                 continue;
             }
-            self.events.sort_unstable_by_key(|e| e.0);
-            // Masks of disjoint sample sets add without carries: the running sum is their union.
+            // Masks of disjoint sample sets add without carries: the running sum is their
+            // union. Runs of one mask become one span, or one fragment per pixel.
+            let (t0, t1) = (touched.0 as usize, touched.1 as usize);
             let mut mask = 0u64;
-            let mut i = 0;
-            while i < self.events.len() {
-                let x = self.events[i].0;
-                while i < self.events.len() && self.events[i].0 == x {
-                    mask = mask.wrapping_add(self.events[i].1);
-                    i += 1;
+            let mut run = (t0 as u32, 0u64);
+            for x in t0..=t1 {
+                let m = mask.wrapping_add(self.diff[x]);
+                self.diff[x] = 0;
+                if x == t0 || m != mask {
+                    emit(y, run.0, x as u32, run.1, set.full, out);
+                    run = (x as u32, m);
                 }
-                let next = self.events.get(i).map_or(width, |e| e.0).min(width);
-                if mask == set.full && next > x {
-                    out.spans.push((y, x, next));
-                } else if mask != 0 {
-                    out.fragments.extend((x..next).map(|px| (y, px, mask)));
-                }
+                mask = m;
             }
+            debug_assert_eq!(mask, 0);
         }
+    }
+}
+
+/// The run of pixels `x0..x1` of row `y` with `mask`, as a span or fragments.
+fn emit(y: u32, x0: u32, x1: u32, mask: u64, full: u64, out: &mut Masks) {
+    if x0 >= x1 || mask == 0 {
+        return;
+    }
+    if mask == full {
+        out.spans.push((y, x0, x1));
+    } else {
+        out.fragments.extend((x0..x1).map(|x| (y, x, mask)));
     }
 }
 
 /// The events of the inside interval `[a, b)` of one sample row: a run of pixels whose every
 /// sample of the row is inside, and the partial pixels at its ends.
-fn push_interval(a: f64, b: f64, row: &SampleRow, w: i64, events: &mut Vec<(u32, u64)>) {
+fn push_interval(
+    a: f64,
+    b: f64,
+    row: &SampleRow,
+    w: i64,
+    diff: &mut [u64],
+    touched: &mut (u32, u32),
+) {
     let any_lo = first_at(a, row.max(), w).max(0);
     let any_hi = first_at(b, row.min(), w).min(w);
     if any_lo >= any_hi {
         return;
     }
+    touched.0 = touched.0.min(any_lo as u32);
+    touched.1 = touched.1.max(any_hi as u32);
+    let add = |p: i64, bits: u64, diff: &mut [u64]| {
+        diff[p as usize] = diff[p as usize].wrapping_add(bits);
+    };
     let full_lo = first_at(a, row.min(), w).max(any_lo);
     let full_hi = first_at(b, row.max(), w).min(any_hi);
-    let partial = |p: i64, events: &mut Vec<(u32, u64)>| {
+    let partial = |p: i64, diff: &mut [u64]| {
         let pf = p as f64;
         let bits: u64 = row
             .xs
@@ -265,22 +300,22 @@ fn push_interval(a: f64, b: f64, row: &SampleRow, w: i64, events: &mut Vec<(u32,
             .map(|(_, &bit)| bit)
             .sum();
         if bits != 0 {
-            events.push((p as u32, bits));
-            events.push((p as u32 + 1, bits.wrapping_neg()));
+            diff[p as usize] = diff[p as usize].wrapping_add(bits);
+            diff[p as usize + 1] = diff[p as usize + 1].wrapping_sub(bits);
         }
     };
     if full_lo < full_hi {
         for p in any_lo..full_lo {
-            partial(p, events);
+            partial(p, diff);
         }
-        events.push((full_lo as u32, row.full));
-        events.push((full_hi as u32, row.full.wrapping_neg()));
+        add(full_lo, row.full, diff);
+        add(full_hi, row.full.wrapping_neg(), diff);
         for p in full_hi..any_hi {
-            partial(p, events);
+            partial(p, diff);
         }
     } else {
         for p in any_lo..any_hi {
-            partial(p, events);
+            partial(p, diff);
         }
     }
 }

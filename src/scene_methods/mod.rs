@@ -53,7 +53,13 @@ enum Step {
 /// An item outlined, flattened and clipped to the canvas.
 #[derive(Debug)]
 struct Item {
+    /// Its segments, sorted by their top.
     lines: Vec<Line>,
+    /// For items reaching more than [`UNFILED_BANDS`] bands, the segments filed by band:
+    /// those of band `first_band + i` are `filed[starts[i]..starts[i + 1]]`.
+    filed: Vec<Line>,
+    starts: Vec<u32>,
+    first_band: u32,
     rule: FillRule,
     /// Premultiplied, in the blending space.
     paint: [f32; 4],
@@ -71,7 +77,11 @@ struct Prepared {
 }
 
 /// Outline, flatten and clip every item (in parallel), charging the segments to `budget`.
-fn prepare(scene: &Scene, options: &RenderOptions, budget: &std::sync::Arc<Budget>) -> Result<Prepared> {
+fn prepare(
+    scene: &Scene,
+    options: &RenderOptions,
+    budget: &std::sync::Arc<Budget>,
+) -> Result<Prepared> {
     use rayon::prelude::*;
     if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
         return Err(Error::InvalidNumber(format!(
@@ -96,26 +106,41 @@ fn prepare(scene: &Scene, options: &RenderOptions, budget: &std::sync::Arc<Budge
     let canvas = DVec2::new(w as f64, h as f64);
     let items = draws
         .par_iter()
-        .map(|&(shape, transform)| {
-            let outline = device_outline(shape, transform, options.tolerance, canvas);
-            let mut edges = Edges::with_budget(w, h, budget.clone());
-            flatten(&outline.path, options.tolerance, &mut edges);
-            if let Some(refusal) = edges.take_refusal() {
-                return Err(refusal);
-            }
-            let rows = match edges.y_range() {
-                Some((lo, hi)) => {
-                    (lo.floor().max(0.0) as u32).min(h)..(hi.ceil().max(0.0) as u32).min(h)
+        .map_init(
+            || Edges::with_budget(w, h, budget.clone()),
+            |edges, &(shape, transform)| {
+                let outline = device_outline(shape, transform, options.tolerance, canvas);
+                edges.reset(w, h);
+                flatten(&outline.path, options.tolerance, edges);
+                if let Some(refusal) = edges.take_refusal() {
+                    return Err(refusal);
                 }
-                None => 0..0,
-            };
-            Ok(Item {
-                lines: edges.lines().to_vec(),
-                rule: outline.rule,
-                paint: premultiplied(shape.color, options.color_space),
-                rows,
-            })
-        })
+                budget.charge(
+                    "the segments of the scene",
+                    (edges.lines().len() * size_of::<Line>()) as u64,
+                )?;
+                let mut lines = edges.lines().to_vec();
+                // Sorted by top once, so each band's sweep finds them in order.
+                lines.sort_unstable_by(|a, b| a.p0.y.min(a.p1.y).total_cmp(&b.p0.y.min(b.p1.y)));
+                let rows = match edges.y_range() {
+                    Some((lo, hi)) => {
+                        (lo.floor().max(0.0) as u32).min(h)..(hi.ceil().max(0.0) as u32).min(h)
+                    }
+                    None => 0..0,
+                };
+                let mut item = Item {
+                    lines,
+                    filed: Vec::new(),
+                    starts: Vec::new(),
+                    first_band: 0,
+                    rule: outline.rule,
+                    paint: premultiplied(shape.color, options.color_space),
+                    rows,
+                };
+                item.file_by_band(budget)?;
+                Ok(item)
+            },
+        )
         .collect::<Result<Vec<Item>>>()?;
     Ok(Prepared {
         width: w,
@@ -123,6 +148,71 @@ fn prepare(scene: &Scene, options: &RenderOptions, budget: &std::sync::Arc<Budge
         steps,
         items,
     })
+}
+
+/// Items reaching at most this many bands keep one list of segments for all of them.
+const UNFILED_BANDS: u32 = 2;
+
+impl Item {
+    /// The bands segment `l` reaches, within `first..=last` (each once).
+    fn bands_of(l: &Line, first: u32, last: u32) -> Range<u32> {
+        let band = |y: f64| (y.max(0.0) as u32) / BAND_ROWS;
+        band(l.p0.y.min(l.p1.y)).max(first)..(band(l.p0.y.max(l.p1.y)) + 1).min(last + 1)
+    }
+
+    /// File the segments by band when the item reaches many (a counting sort).
+    fn file_by_band(&mut self, budget: &Budget) -> Result<()> {
+        if self.rows.is_empty() {
+            return Ok(());
+        }
+        let first = self.rows.start / BAND_ROWS;
+        let last = (self.rows.end - 1) / BAND_ROWS;
+        if last - first < UNFILED_BANDS {
+            return Ok(());
+        }
+        let count = (last - first + 1) as usize;
+        let mut starts = vec![0u32; count + 1];
+        for l in &self.lines {
+            for b in Item::bands_of(l, first, last) {
+                starts[(b - first) as usize + 1] += 1;
+            }
+        }
+        for i in 1..starts.len() {
+            starts[i] += starts[i - 1];
+        }
+        let total = starts[count] as usize;
+        budget.charge(
+            "the segments filed by band",
+            (total * size_of::<Line>() + starts.len() * 4) as u64,
+        )?;
+        let mut filed = vec![Line::new(DVec2::ZERO, DVec2::ZERO); total];
+        let mut next = starts.clone();
+        for l in &self.lines {
+            for b in Item::bands_of(l, first, last) {
+                let slot = &mut next[(b - first) as usize];
+                filed[*slot as usize] = *l;
+                *slot += 1;
+            }
+        }
+        self.filed = filed;
+        self.starts = starts;
+        self.first_band = first;
+        Ok(())
+    }
+
+    /// The last band with filed segments.
+    fn last_band(&self) -> u32 {
+        self.first_band + (self.starts.len() as u32).saturating_sub(2)
+    }
+
+    /// The segments that reach band `b`.
+    fn lines_of(&self, b: u32) -> &[Line] {
+        if self.starts.is_empty() {
+            return &self.lines;
+        }
+        let i = (b - self.first_band) as usize;
+        &self.filed[self.starts[i] as usize..self.starts[i + 1] as usize]
+    }
 }
 
 /// Scratch of one band's worker.
@@ -163,7 +253,15 @@ impl Prepared {
                         continue;
                     }
                     let Scratch { sweep, masks } = scratch;
-                    sweep.masks(&item.lines, item.rule, self.width, rows.clone(), set, masks);
+                    // Bands of the renderers are whole bands of BAND_ROWS, or extended
+                    // (ssaa): take the segments of every band the rows meet.
+                    let (b0, b1) = (rows.start / BAND_ROWS, (rows.end - 1) / BAND_ROWS);
+                    if b0 == b1 || item.starts.is_empty() {
+                        let lines = item.lines_of(b0.clamp(item.first_band, item.last_band()));
+                        sweep.masks(lines, item.rule, self.width, rows.clone(), set, masks);
+                    } else {
+                        sweep.masks(&item.lines, item.rule, self.width, rows.clone(), set, masks);
+                    }
                     for &(y, x0, x1) in &masks.spans {
                         comp.span(y, x0, x1, item.paint)?;
                     }

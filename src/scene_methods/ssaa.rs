@@ -120,7 +120,14 @@ impl SceneRenderer for Ssaa {
                 for (set, &[sx, sy]) in sets.iter().zip(&self.points) {
                     sample.fill([0.0; 4]);
                     // Blend in the render's space; encode only the filtered result.
-                    prepared.composite(set, e0..e1, &mut sample, ColorSpace::Srgb, &budget, scratch)?;
+                    prepared.composite(
+                        set,
+                        e0..e1,
+                        &mut sample,
+                        ColorSpace::Srgb,
+                        &budget,
+                        scratch,
+                    )?;
                     for oy in -reach..=reach {
                         let wy = self.filter.weight_1d(oy as f64 + sy - 0.5);
                         for ox in -reach..=reach {
@@ -128,7 +135,9 @@ impl SceneRenderer for Ssaa {
                                 Some(wy) => {
                                     wy * self.filter.weight_1d(ox as f64 + sx - 0.5).unwrap_or(0.0)
                                 }
-                                None => self.filter.weight(ox as f64 + sx - 0.5, oy as f64 + sy - 0.5),
+                                None => self
+                                    .filter
+                                    .weight(ox as f64 + sx - 0.5, oy as f64 + sy - 0.5),
                             };
                             if wt == 0.0 {
                                 continue;
@@ -158,7 +167,12 @@ impl SceneRenderer for Ssaa {
                 for ((px, s), &wt) in out.iter_mut().zip(&sum).zip(&weight) {
                     let v = s.map(|v| if wt > 0.0 { (v / wt) as f32 } else { 0.0 });
                     let a = v[3].clamp(0.0, 1.0);
-                    let p = [v[0].clamp(0.0, a), v[1].clamp(0.0, a), v[2].clamp(0.0, a), a];
+                    let p = [
+                        v[0].clamp(0.0, a),
+                        v[1].clamp(0.0, a),
+                        v[2].clamp(0.0, a),
+                        a,
+                    ];
                     *px = match options.color_space {
                         ColorSpace::Linear => encode_linear(p),
                         ColorSpace::Srgb => p,

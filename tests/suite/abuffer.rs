@@ -52,7 +52,10 @@ fn patterns_and_n_accepted_or_refused_clearly() {
     // n² patterns at 4, 16, 64; checker, quincunx and flipquad at 8 and 32.
     assert_eq!(specs.len(), 8 * 3 + 3 * 2, "{specs:?}");
     for p in Pattern::ALL {
-        let can = specs.iter().filter(|s| s.ends_with(&format!(":{p}"))).count();
+        let can = specs
+            .iter()
+            .filter(|s| s.ends_with(&format!(":{p}")))
+            .count();
         if p != Pattern::Fliptri {
             assert!(can >= 2, "{p}: {can}");
         }
@@ -61,7 +64,12 @@ fn patterns_and_n_accepted_or_refused_clearly() {
         let e = bad.parse::<Method>().unwrap_err().to_string();
         assert!(e.contains("cannot have"), "{bad}: {e}");
     }
-    for bad in ["abuffer:12:grid", "abuffer:x:grid", "abuffer:16:nope", "abuffer:16"] {
+    for bad in [
+        "abuffer:12:grid",
+        "abuffer:x:grid",
+        "abuffer:16:nope",
+        "abuffer:16",
+    ] {
         assert!(bad.parse::<Method>().is_err(), "{bad}");
     }
 }
@@ -242,7 +250,10 @@ fn rms_error(spec: &str, trials: usize, near_axis: bool, seed: u64) -> f64 {
             .filter(|p| (DVec2::new(p[0], p[1]) - c).dot(normal) > 0.0)
             .count() as f64
             / count as f64;
-        assert!((got - direct).abs() < 1e-6, "{spec}: {got} vs {direct} samples inside");
+        assert!(
+            (got - direct).abs() < 1e-6,
+            "{spec}: {got} vs {direct} samples inside"
+        );
         let want = half_plane_area(c, normal);
         sum += (got - want).powi(2);
     }
@@ -280,7 +291,10 @@ fn random_edge_rms_error_table() {
         assert!(all < 0.2, "{spec}: {all}");
     }
     assert!((grid16 - 0.031).abs() <= 0.15 * 0.031, "4×4 grid: {grid16}");
-    assert!((rooks16 - 0.049).abs() <= 0.35 * 0.049, "16 rooks: {rooks16}");
+    assert!(
+        (rooks16 - 0.049).abs() <= 0.35 * 0.049,
+        "16 rooks: {rooks16}"
+    );
 }
 
 /// Non-overlapping coloured shapes on a transparent canvas: no pixel has two items, so the
@@ -301,7 +315,11 @@ fn ssaa_box_converges_to_exact_without_overlaps() {
         }
     }
     star.close();
-    scene.push(Shape::fill(star, FillRule::NonZero, Color::rgba(0.9, 0.2, 0.1, 1.0)));
+    scene.push(Shape::fill(
+        star,
+        FillRule::NonZero,
+        Color::rgba(0.9, 0.2, 0.1, 1.0),
+    ));
     scene.push(Shape::fill(
         Path::circle(36.2, 12.7, 8.6),
         FillRule::NonZero,
@@ -327,7 +345,10 @@ fn ssaa_box_converges_to_exact_without_overlaps() {
             }
         }
         let mean = sum / edge as f64;
-        eprintln!("ssaa:{n}:box vs exact: max {max:.4} (N·max {:.3}), edge mean {mean:.5}", max * n as f64);
+        eprintln!(
+            "ssaa:{n}:box vs exact: max {max:.4} (N·max {:.3}), edge mean {mean:.5}",
+            max * n as f64
+        );
         assert!(max <= 1.25 / n as f64, "N = {n}: max {max}");
         assert!(mean <= 0.36 / n as f64, "N = {n}: mean {mean}");
     }
@@ -358,7 +379,12 @@ fn abutting_shapes_leave_no_seam_in_groups() {
     ));
     scene.root.children.push(Node::Group(group));
     let want = [1.0, 0.5, 0.5, 1.0];
-    for spec in ["abuffer:16:rgss", "abuffer:8:checker", "ssaa:4:box", "ssaa:3:box:rooks"] {
+    for spec in [
+        "abuffer:16:rgss",
+        "abuffer:8:checker",
+        "ssaa:4:box",
+        "ssaa:3:box:rooks",
+    ] {
         let image = render(&scene, spec);
         for y in 2..14 {
             for x in 2..18 {
@@ -367,7 +393,11 @@ fn abutting_shapes_leave_no_seam_in_groups() {
         }
     }
     let exact = render(&scene, "exact");
-    assert_ne!(exact.pixel(10, 5), want, "coverage compositing shows the seam");
+    assert_ne!(
+        exact.pixel(10, 5),
+        want,
+        "coverage compositing shows the seam"
+    );
 }
 
 /// The A-buffer's sparse resolve (two-colour pixels, merged parts, per-sample layers only
@@ -377,7 +407,13 @@ fn abutting_shapes_leave_no_seam_in_groups() {
 #[test]
 fn abuffer_equals_ssaa_with_the_same_samples() {
     let mut scenes: Vec<(String, Scene, RenderOptions)> = Vec::new();
-    for name in ["opacity.svg", "overlaps.svg", "showcase.svg", "seams.svg", "strokes.svg"] {
+    for name in [
+        "opacity.svg",
+        "overlaps.svg",
+        "showcase.svg",
+        "seams.svg",
+        "strokes.svg",
+    ] {
         scenes.push((name.into(), fixture(name), RenderOptions::default()));
     }
     if let Some(dir) = common::shared_fixtures("scenes") {
@@ -432,7 +468,10 @@ fn fxaa_blends_only_along_edges() {
     for y in 0..24 {
         for x in 0..32 {
             let (p, f) = (point.pixel(x, y), fxaa.pixel(x, y));
-            assert!(f.iter().all(|v| (0.0..=1.0).contains(v)), "({x}, {y}) {f:?}");
+            assert!(
+                f.iter().all(|v| (0.0..=1.0).contains(v)),
+                "({x}, {y}) {f:?}"
+            );
             if x == 9 || x == 10 {
                 assert!(f[0] > 0.0 && f[0] < 1.0, "({x}, {y}) not blended: {f:?}");
             } else {
@@ -469,10 +508,16 @@ fn scene_renderers_keep_values_and_are_thread_count_independent() {
             let one = render_on(1);
             for p in &one.data {
                 assert!((0.0..=1.0).contains(&p[3]), "{spec}: {p:?}");
-                assert!(p[..3].iter().all(|&v| v >= 0.0 && v <= p[3] + 1e-6), "{spec}: {p:?}");
+                assert!(
+                    p[..3].iter().all(|&v| v >= 0.0 && v <= p[3] + 1e-6),
+                    "{spec}: {p:?}"
+                );
             }
             for threads in [2, 8] {
-                assert!(one.data == render_on(threads).data, "{spec}: {threads} threads differ");
+                assert!(
+                    one.data == render_on(threads).data,
+                    "{spec}: {threads} threads differ"
+                );
             }
             ran += 1;
         }
@@ -495,7 +540,10 @@ fn linear_light_keeps_the_seam_closed() {
         for x in 8..56 {
             let p = image.pixel(x, y);
             for c in 0..4 {
-                assert!((p[c] - centre[c]).abs() <= 1e-6, "({x}, {y}) {p:?} vs {centre:?}");
+                assert!(
+                    (p[c] - centre[c]).abs() <= 1e-6,
+                    "({x}, {y}) {p:?} vs {centre:?}"
+                );
             }
         }
     }

@@ -14,7 +14,10 @@ use prefilter::{flatten, Coverage, FillRule, Method, Path, Primitive, Style};
 const W: u32 = 40;
 const H: u32 = 36;
 
-/// Every registered method that has a coverage engine, by its example specs.
+/// Every registered method that has a coverage engine, by its example specs. Scene renderers
+/// (`abuffer`, `ssaa`, `fxaa`, the references) have no per-item coverage to check here: they
+/// composite across items per sample, and `tests/suite/abuffer.rs` runs their examples
+/// (values, determinism, thread counts) and checks them against their truths.
 fn engines() -> Vec<Method> {
     let methods: Vec<Method> = REGISTRY
         .iter()

@@ -4,8 +4,8 @@
 mod common;
 mod support;
 
-mod cli;
 mod abuffer;
+mod cli;
 mod closed_forms;
 mod compositing;
 mod contract;

@@ -117,7 +117,7 @@ fn prepare(
                 }
                 budget.charge(
                     "the segments of the scene",
-                    (edges.lines().len() * size_of::<Line>()) as u64,
+                    std::mem::size_of_val(edges.lines()) as u64,
                 )?;
                 let mut lines = edges.lines().to_vec();
                 // Sorted by top once, so each band's sweep finds them in order.

@@ -179,30 +179,37 @@ impl<'a> SampleCompositor<'a> {
             &mut layer.pixels[..]
         };
         let opaque = paint[3] >= 1.0;
-        for i in row + x0 as usize..row + x1 as usize {
-            let slot = layer.index.get(i).copied().unwrap_or(NONE);
-            if slot == NONE {
+        let (a, b) = (row + x0 as usize, row + x1 as usize);
+        if layer.index.is_empty() {
+            // No per-sample state in this layer: a plain span.
+            if opaque {
+                pixels[a..b].fill(paint);
+            } else {
+                pixels[a..b].iter_mut().for_each(|p| over(p, paint));
+            }
+            return Ok(());
+        }
+        for (px, slot) in pixels[a..b].iter_mut().zip(&mut layer.index[a..b]) {
+            if *slot == NONE {
                 if opaque {
-                    pixels[i] = paint;
+                    *px = paint;
                 } else {
-                    over(&mut pixels[i], paint);
+                    over(px, paint);
                 }
                 continue;
             }
-            let parts = &mut self.states[slot as usize];
+            let parts = &mut self.states[*slot as usize];
             if opaque {
-                pixels[i] = paint;
-                layer.index[i] = NONE;
-                self.free.push(slot);
+                *px = paint;
+                self.free.push(std::mem::replace(slot, NONE));
                 continue;
             }
             for (_, c) in parts.iter_mut() {
                 over(c, paint);
             }
             if merge(parts) {
-                pixels[i] = parts[0].1;
-                layer.index[i] = NONE;
-                self.free.push(slot);
+                *px = parts[0].1;
+                self.free.push(std::mem::replace(slot, NONE));
             }
         }
         Ok(())

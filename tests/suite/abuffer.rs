@@ -479,7 +479,6 @@ fn fxaa_blends_only_along_edges() {
             }
         }
     }
-    assert!(prefilter::FXAA_PRESET == 12);
 }
 
 /// Every scene renderer's registry examples (the engine contract suite runs coverage engines

@@ -27,6 +27,7 @@ mod error;
 mod geometry;
 mod interop;
 mod scene;
+mod scene_methods;
 
 pub mod budget;
 pub mod edges;
@@ -61,3 +62,4 @@ pub use pipeline::{RenderOptions, MAX_CANVAS_PIXELS};
 #[cfg(feature = "tiny-skia")]
 pub use pixmap::{FillExact, Unsupported};
 pub use scene::{Color, ElementKind, Group, Node, Scene, Shape};
+pub use scene_methods::{fxaa, FXAA_PRESET};

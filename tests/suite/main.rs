@@ -4,6 +4,7 @@
 mod common;
 mod support;
 
+mod abuffer;
 mod cli;
 mod closed_forms;
 mod compositing;

@@ -285,7 +285,7 @@ pub fn linear_to_srgb(v: f32) -> f32 {
 }
 
 /// Re-encode a premultiplied linear-light pixel as premultiplied sRGB.
-fn linear_to_srgb_premultiplied(p: [f32; 4]) -> [f32; 4] {
+pub(crate) fn linear_to_srgb_premultiplied(p: [f32; 4]) -> [f32; 4] {
     let a = p[3];
     if a <= 0.0 {
         return [0.0; 4];

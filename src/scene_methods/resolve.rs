@@ -17,7 +17,7 @@
 //! mean of its samples, `Σ |mask| · colour / N` (in f64: exact when the parts agree).
 
 use crate::budget::Budget;
-use crate::composite::{linear_to_srgb, over, ColorSpace};
+use crate::composite::{linear_to_srgb_premultiplied, over, ColorSpace};
 use crate::Result;
 use std::ops::Range;
 
@@ -401,7 +401,7 @@ impl<'a> SampleCompositor<'a> {
         }
         if self.space == ColorSpace::Linear {
             for p in self.base.iter_mut() {
-                *p = encode_linear(*p);
+                *p = linear_to_srgb_premultiplied(*p);
             }
         }
         Ok(())
@@ -436,17 +436,6 @@ fn mean(parts: &Parts, count: f64) -> [f32; 4] {
         }
     }
     sum.map(|v| (v / count) as f32)
-}
-
-/// A premultiplied linear-light pixel re-encoded as premultiplied sRGB (the compositor's
-/// own encoding, which is private to it).
-pub(crate) fn encode_linear(p: [f32; 4]) -> [f32; 4] {
-    let a = p[3];
-    if a <= 0.0 {
-        return [0.0; 4];
-    }
-    let enc = |v: f32| linear_to_srgb((v / a).clamp(0.0, 1.0)) * a;
-    [enc(p[0]), enc(p[1]), enc(p[2]), a]
 }
 
 #[cfg(test)]

@@ -15,8 +15,9 @@
 //! band is worked on.
 
 use super::masks::SampleSet;
-use super::{parse_n, prepare, resolve::encode_linear, SceneRenderer, Scratch, BAND_ROWS};
+use super::{parse_n, prepare, SceneRenderer, Scratch, BAND_ROWS};
 use crate::budget::Budget;
+use crate::composite::linear_to_srgb_premultiplied;
 use crate::composite::Image;
 use crate::engine::{Filter, Pattern};
 use crate::pipeline::RenderOptions;
@@ -174,7 +175,7 @@ impl SceneRenderer for Ssaa {
                         a,
                     ];
                     *px = match options.color_space {
-                        ColorSpace::Linear => encode_linear(p),
+                        ColorSpace::Linear => linear_to_srgb_premultiplied(p),
                         ColorSpace::Srgb => p,
                     };
                 }

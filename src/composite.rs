@@ -182,10 +182,14 @@ impl<'a> Compositor<'a> {
         Ok(())
     }
 
-    /// Composite a solid colour through `coverage` (cells and spans in the compositor's
-    /// rows, absolute y) onto the top layer.
+    /// Composite a solid colour through `coverage` (cells and spans, absolute y) onto the
+    /// top layer. Cells and spans outside the compositor's rows are left out, so coverage
+    /// made for several bands can be handed to each.
     pub fn fill(&mut self, coverage: &Coverage, color: Color) -> Result<()> {
-        if coverage.cells.is_empty() && coverage.spans.is_empty() {
+        let rows = self.rows.clone();
+        let cells = coverage.cells.iter().filter(|c| rows.contains(&c.y));
+        let spans = coverage.spans.iter().filter(|s| rows.contains(&s.y));
+        if cells.clone().next().is_none() && spans.clone().next().is_none() {
             return Ok(());
         }
         let paint = premultiplied(color, self.space);
@@ -198,11 +202,11 @@ impl<'a> Compositor<'a> {
                 (layer, Some(dirty))
             }
         };
-        for c in &coverage.cells {
+        for c in cells.clone() {
             let at = (c.y - y0) as usize * w + c.x as usize;
             over(&mut layer[at], paint.map(|v| v * c.value));
         }
-        for s in &coverage.spans {
+        for s in spans.clone() {
             let src = paint.map(|v| v * s.value);
             let row = &mut layer[(s.y - y0) as usize * w..][s.x0 as usize..s.x1 as usize];
             if src[3] >= 1.0 {
@@ -214,10 +218,10 @@ impl<'a> Compositor<'a> {
         }
         // Group layers composite only what was drawn; the base layer needs no bounds.
         if let Some(dirty) = dirty {
-            for c in &coverage.cells {
+            for c in cells {
                 dirty.add(c.x, c.x + 1, c.y - y0);
             }
-            for s in &coverage.spans {
+            for s in spans {
                 dirty.add(s.x0, s.x1, s.y - y0);
             }
         }

@@ -187,16 +187,26 @@ impl Prepared {
         Ok(())
     }
 
-    /// The item's coverage in band `b` (which it reaches), into `out`.
+    /// Whether one call of [`Prepared::coverage`] can cover several of its bands (its
+    /// segments are not filed by band).
+    pub fn fills_bands_at_once(&self) -> bool {
+        !matches!(self.geometry, Geometry::Filed)
+    }
+
+    /// The item's coverage in the bands `reach` (within those it reaches; a single band
+    /// unless [`Prepared::fills_bands_at_once`]), into `out`. Engines give the same value to
+    /// a pixel whatever rows they are asked for, so one call for several bands gives what a
+    /// call per band would.
     pub fn coverage(
         &self,
-        b: u32,
+        reach: Range<u32>,
         bands: &Bands,
         width: u32,
         engine: &mut dyn CoverageEngine,
         out: &mut Coverage,
     ) {
-        let rows = bands.rows_of(b);
+        let b = reach.start;
+        let rows = b * bands.rows..bands.rows_of(reach.end - 1).end;
         let height = bands.height;
         let lines = match &self.geometry {
             Geometry::Nothing => {
@@ -215,6 +225,7 @@ impl Prepared {
             }
             Geometry::Lines => self.edges.lines(),
             Geometry::Filed => {
+                debug_assert_eq!(reach.len(), 1, "filed segments are read one band at a time");
                 let i = (b - self.bands.start) as usize;
                 &self.filed[self.starts[i] as usize..self.starts[i + 1] as usize]
             }

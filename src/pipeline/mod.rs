@@ -150,6 +150,9 @@ fn render_bands(
 ) -> Result<Image> {
     use rayon::prelude::*;
     check_tolerance(options.tolerance)?;
+    // On a pool of one thread the serial order (one item at a time) is the faster one, and
+    // gives the same pixels.
+    let parallel = parallel && rayon::current_num_threads() > 1;
     let (w, h, scale) = canvas_size(scene, options)?;
     let budget = Arc::new(Budget::new(options.max_memory));
     budget.charge("the canvas", w as u64 * h as u64 * 16)?;
@@ -191,7 +194,7 @@ fn render_bands(
                 Command::PushLayer => compositor.push_layer(),
                 Command::PopLayer(opacity) => compositor.pop_layer(*opacity)?,
                 Command::Draw { .. } if item.bands.contains(&b) => {
-                    item.coverage(b, &bands, w, &mut **engine, coverage);
+                    item.coverage(b..b + 1, &bands, w, &mut **engine, coverage);
                     compositor.fill(coverage, item.color)?;
                 }
                 Command::Draw { .. } => {}
@@ -260,13 +263,33 @@ fn render_bands(
         let mut s = scratch();
         for command in &list {
             prepare(&mut slot[0], command)?;
-            let reached = match command {
-                Command::Draw { .. } => slot[0].bands.clone(),
-                _ => 0..compositors.len() as u32,
-            };
-            for b in reached {
-                let band = (b as usize, &mut compositors[b as usize]);
-                composite(&mut s, band, std::slice::from_ref(command), &slot)?;
+            let item = &slot[0];
+            match command {
+                // An item with one list of segments is filled once for all its bands; each
+                // band's compositor takes its own rows of the coverage.
+                Command::Draw { .. } if item.fills_bands_at_once() => {
+                    let (engine, coverage) = &mut s;
+                    item.coverage(item.bands.clone(), &bands, w, &mut **engine, coverage);
+                    for b in item.bands.clone() {
+                        compositors[b as usize].fill(coverage, item.color)?;
+                    }
+                }
+                Command::Draw { .. } => {
+                    for b in item.bands.clone() {
+                        let band = (b as usize, &mut compositors[b as usize]);
+                        composite(&mut s, band, std::slice::from_ref(command), &slot)?;
+                    }
+                }
+                _ => {
+                    for (b, compositor) in compositors.iter_mut().enumerate() {
+                        composite(
+                            &mut s,
+                            (b, compositor),
+                            std::slice::from_ref(command),
+                            &slot,
+                        )?;
+                    }
+                }
             }
         }
     }

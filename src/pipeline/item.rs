@@ -74,6 +74,9 @@ pub(crate) struct Prepared {
     /// Segments filed by band, and where each band's begin (see [`Geometry::Filed`]).
     filed: Vec<Line>,
     starts: Vec<u32>,
+    /// The coverage of all its bands, when made at once ([`Prepared::cover`]).
+    early: Coverage,
+    covered: bool,
 }
 
 impl Prepared {
@@ -88,6 +91,8 @@ impl Prepared {
             edges: Edges::with_budget(width, height, budget.clone()),
             filed: Vec::new(),
             starts: Vec::new(),
+            early: Coverage::default(),
+            covered: false,
         }
     }
 
@@ -95,6 +100,52 @@ impl Prepared {
     pub fn clear(&mut self) {
         self.geometry = Geometry::Nothing;
         self.bands = 0..0;
+        self.covered = false;
+    }
+
+    /// Make the coverage of every band the item reaches now, in one call, when its
+    /// segments allow it ([`Prepared::fills_bands_at_once`]); [`Prepared::covered`] then
+    /// gives it. Done while items are prepared in parallel, this moves the engine's work
+    /// for small items out of the bands, where a chunk of text lines would keep a few
+    /// bands busy and the other threads idle.
+    ///
+    /// The coverage is kept until the slot is refilled, so its growth is charged to
+    /// `budget` (after the fill, which writes at most the item's few bands: an overshoot of
+    /// at most their cells before a refusal).
+    pub fn cover(
+        &mut self,
+        bands: &Bands,
+        width: u32,
+        engine: &mut dyn CoverageEngine,
+        budget: &Budget,
+    ) -> Result<()> {
+        if matches!(self.geometry, Geometry::Nothing) || !self.fills_bands_at_once() {
+            return Ok(());
+        }
+        let held = |c: &Coverage| {
+            c.cells.capacity() * size_of::<crate::Cell>()
+                + c.spans.capacity() * size_of::<crate::Span>()
+        };
+        let mut out = std::mem::take(&mut self.early);
+        let before = held(&out);
+        self.coverage(self.bands.clone(), bands, width, engine, &mut out);
+        let after = held(&out);
+        self.early = out;
+        if after > before {
+            if let Err(refusal) =
+                budget.charge("coverage kept for the bands", (after - before) as u64)
+            {
+                self.clear();
+                return Err(refusal);
+            }
+        }
+        self.covered = true;
+        Ok(())
+    }
+
+    /// The coverage made by [`Prepared::cover`], if it was.
+    pub fn covered(&self) -> Option<&Coverage> {
+        self.covered.then_some(&self.early)
     }
 
     /// Outline, flatten, clip and file `shape` by band — or keep it whole as a primitive
@@ -109,6 +160,7 @@ impl Prepared {
         budget: &Budget,
     ) -> Result<()> {
         self.color = shape.color;
+        self.covered = false;
         if let Some(primitive) = Primitive::recognise(&shape.path, &shape.style, transform)
             .filter(|p| engine.claims(p.kind()))
         {

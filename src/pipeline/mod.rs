@@ -193,10 +193,13 @@ fn render_bands(
             match command {
                 Command::PushLayer => compositor.push_layer(),
                 Command::PopLayer(opacity) => compositor.pop_layer(*opacity)?,
-                Command::Draw { .. } if item.bands.contains(&b) => {
-                    item.coverage(b..b + 1, &bands, w, &mut **engine, coverage);
-                    compositor.fill(coverage, item.color)?;
-                }
+                Command::Draw { .. } if item.bands.contains(&b) => match item.covered() {
+                    Some(early) => compositor.fill(early, item.color)?,
+                    None => {
+                        item.coverage(b..b + 1, &bands, w, &mut **engine, coverage);
+                        compositor.fill(coverage, item.color)?;
+                    }
+                },
                 Command::Draw { .. } => {}
             }
         }
@@ -212,14 +215,24 @@ fn render_bands(
         let per_thread: Vec<Mutex<_>> = (0..rayon::current_num_threads())
             .map(|_| Mutex::new(scratch()))
             .collect();
+        let with_scratch = |work: &mut dyn FnMut(&mut (Box<dyn CoverageEngine>, Coverage))| {
+            let own =
+                rayon::current_thread_index().and_then(|i| per_thread.get(i)?.try_lock().ok());
+            match own {
+                Some(mut own) => work(&mut own),
+                None => work(&mut scratch()),
+            }
+        };
         let composite_band =
             |band: (usize, &mut Compositor<'_>), chunk: &[Command<'_>], slots: &[Prepared]| {
-                let own =
-                    rayon::current_thread_index().and_then(|i| per_thread.get(i)?.try_lock().ok());
-                match own {
-                    Some(mut own) => composite(&mut own, band, chunk, slots),
-                    None => composite(&mut scratch(), band, chunk, slots),
-                }
+                let mut band = Some(band);
+                let mut result = Ok(());
+                with_scratch(&mut |s| {
+                    if let Some(band) = band.take() {
+                        result = composite(s, band, chunk, slots);
+                    }
+                });
+                result
             };
         // One slot per item of a chunk, refilled chunk after chunk (their buffers reused).
         // While the bands composite one chunk, the next is prepared: threads a chunk's bands
@@ -231,7 +244,14 @@ fn render_bands(
             chunk
                 .par_iter()
                 .zip(slots[..chunk.len()].par_iter_mut())
-                .try_for_each(|(command, slot)| prepare(slot, command))
+                .try_for_each(|(command, slot)| {
+                    prepare(slot, command)?;
+                    let mut covered = Ok(());
+                    with_scratch(&mut |(engine, _)| {
+                        covered = slot.cover(&bands, w, &mut **engine, &budget);
+                    });
+                    covered
+                })
         };
         let chunks: Vec<&[Command<'_>]> = list.chunks(CHUNK).collect();
         let (mut current, mut next) = (Vec::new(), Vec::new());
@@ -263,17 +283,11 @@ fn render_bands(
         let mut s = scratch();
         for command in &list {
             prepare(&mut slot[0], command)?;
+            // An item with one list of segments is filled once for all its bands; each
+            // band's compositor takes its own rows of the coverage.
+            slot[0].cover(&bands, w, &mut *s.0, &budget)?;
             let item = &slot[0];
             match command {
-                // An item with one list of segments is filled once for all its bands; each
-                // band's compositor takes its own rows of the coverage.
-                Command::Draw { .. } if item.fills_bands_at_once() => {
-                    let (engine, coverage) = &mut s;
-                    item.coverage(item.bands.clone(), &bands, w, &mut **engine, coverage);
-                    for b in item.bands.clone() {
-                        compositors[b as usize].fill(coverage, item.color)?;
-                    }
-                }
                 Command::Draw { .. } => {
                     for b in item.bands.clone() {
                         let band = (b as usize, &mut compositors[b as usize]);

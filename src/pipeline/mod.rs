@@ -117,6 +117,9 @@ pub const BAND_ROWS: u32 = 32;
 /// held at once (one composited while the next is prepared): this bounds the segments held.
 const CHUNK: usize = 256;
 
+/// One worker's engine copy and coverage buffer.
+type Scratch = (Box<dyn CoverageEngine>, Coverage);
+
 /// Render `scene` with `engine` on the calling thread.
 pub fn render_with_engine(
     scene: &Scene,
@@ -182,7 +185,7 @@ fn render_bands(
         }
     };
     // Composite band `b` of the items `chunk` (prepared in `slots`), in paint order.
-    let composite = |scratch: &mut (Box<dyn CoverageEngine>, Coverage),
+    let composite = |scratch: &mut Scratch,
                      (b, compositor): (usize, &mut Compositor<'_>),
                      chunk: &[Command<'_>],
                      slots: &[Prepared]|
@@ -215,7 +218,7 @@ fn render_bands(
         let per_thread: Vec<Mutex<_>> = (0..rayon::current_num_threads())
             .map(|_| Mutex::new(scratch()))
             .collect();
-        let with_scratch = |work: &mut dyn FnMut(&mut (Box<dyn CoverageEngine>, Coverage))| {
+        let with_scratch = |work: &mut dyn FnMut(&mut Scratch)| {
             let own =
                 rayon::current_thread_index().and_then(|i| per_thread.get(i)?.try_lock().ok());
             match own {

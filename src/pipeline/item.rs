@@ -1,5 +1,5 @@
-//! One draw item made ready for the bands: a primitive its engine claims, or its clipped
-//! segments filed by band.
+//! One draw item made ready for the bands: its coverage, made at once when it reaches few
+//! bands (or is a primitive its engine claims), or its clipped segments filed by band.
 
 use super::display_list::outline;
 use crate::budget::Budget;
@@ -33,6 +33,11 @@ impl Bands {
         b * self.rows..((b + 1) * self.rows).min(self.height)
     }
 
+    /// The pixel rows of the bands `reach`.
+    fn rows_of_all(&self, reach: &Range<u32>) -> Range<u32> {
+        reach.start * self.rows..self.rows_of(reach.end - 1).end
+    }
+
     /// The bands the y range `lo..=hi` (px) reaches, widened by the margin.
     fn reached(&self, lo: f64, hi: f64) -> Range<u32> {
         let last = self.count().saturating_sub(1);
@@ -44,93 +49,156 @@ impl Bands {
     }
 }
 
-/// What an item draws with.
-#[derive(Debug)]
-enum Geometry {
-    /// Nothing: the slot holds no item.
-    Nothing,
-    /// A primitive the engine claims.
-    Primitive(Primitive),
-    /// The clipped segments in `Prepared::edges`, one list for every band it reaches.
-    Lines,
-    /// The clipped segments filed by band: those of band `bands.start + i` are
-    /// `filed[starts[i]..starts[i + 1]]` (in path order; a segment reaching several bands is
-    /// in each).
-    Filed,
+/// What a worker thread keeps for the whole render: its engine copy, the buffer an item is
+/// flattened into, and a coverage buffer for one band. Reused item after item, they stay
+/// in its cache.
+pub(crate) struct Scratch {
+    pub engine: Box<dyn CoverageEngine>,
+    edges: Edges,
+    pub coverage: Coverage,
 }
 
-/// A draw item ready to be rasterised band by band. It is a slot: the pipeline keeps one per
+impl Scratch {
+    /// A fresh copy of `engine` and empty buffers for a `width × height` canvas, whose
+    /// segment buffer is charged to `budget`.
+    pub fn new(engine: &dyn CoverageEngine, width: u32, height: u32, budget: &Arc<Budget>) -> Self {
+        Scratch {
+            engine: engine.fork(),
+            edges: Edges::with_budget(width, height, budget.clone()),
+            coverage: Coverage::default(),
+        }
+    }
+}
+
+/// What a slot holds of its item.
+#[derive(Debug)]
+enum Held {
+    /// Nothing: the slot holds no item (or it draws nothing).
+    Nothing,
+    /// The coverage of all the bands it reaches, in `Prepared::early`.
+    Coverage,
+    /// The clipped segments filed by band: those of band `bands.start + i` are
+    /// `filed[starts[i]..starts[i + 1]]` (in path order; a segment reaching several bands is
+    /// in each), and their y extent.
+    Filed { extent: (f64, f64) },
+}
+
+/// A draw item ready to be composited band by band. It is a slot: the pipeline keeps one per
 /// item of a chunk and refills it for the next chunk, so its buffers are allocated once and
 /// reused, never freed and faulted in again per item.
 #[derive(Debug)]
 pub(crate) struct Prepared {
-    geometry: Geometry,
+    held: Held,
     rule: FillRule,
     pub color: Color,
     /// The bands it can write to.
     pub bands: Range<u32>,
-    /// The item's clipped segments.
-    edges: Edges,
-    /// Segments filed by band, and where each band's begin (see [`Geometry::Filed`]).
+    /// Segments filed by band, and where each band's begin (see [`Held::Filed`]).
     filed: Vec<Line>,
     starts: Vec<u32>,
-    /// The coverage of all its bands, when made at once ([`Prepared::cover`]).
+    /// The coverage of all its bands (see [`Held::Coverage`]).
     early: Coverage,
-    covered: bool,
 }
 
 impl Prepared {
-    /// An empty slot for items on a `width × height` canvas, whose buffers are charged to
-    /// `budget`.
-    pub fn new(width: u32, height: u32, budget: &Arc<Budget>) -> Prepared {
+    /// An empty slot.
+    pub fn new() -> Prepared {
         Prepared {
-            geometry: Geometry::Nothing,
+            held: Held::Nothing,
             rule: FillRule::NonZero,
             color: Color::BLACK,
             bands: 0..0,
-            edges: Edges::with_budget(width, height, budget.clone()),
             filed: Vec::new(),
             starts: Vec::new(),
             early: Coverage::default(),
-            covered: false,
         }
     }
 
     /// Hold no item.
     pub fn clear(&mut self) {
-        self.geometry = Geometry::Nothing;
+        self.held = Held::Nothing;
         self.bands = 0..0;
-        self.covered = false;
     }
 
-    /// Make the coverage of every band the item reaches now, in one call, when its
-    /// segments allow it ([`Prepared::fills_bands_at_once`]); [`Prepared::covered`] then
-    /// gives it. Done while items are prepared in parallel, this moves the engine's work
-    /// for small items out of the bands, where a chunk of text lines would keep a few
-    /// bands busy and the other threads idle.
+    /// The coverage made by [`Prepared::prepare`], if it was.
+    pub fn covered(&self) -> Option<&Coverage> {
+        matches!(self.held, Held::Coverage).then_some(&self.early)
+    }
+
+    /// Make `shape` ready for the bands. A primitive the engine claims, and an item whose
+    /// segments reach at most [`UNFILED_BANDS`] bands, get their coverage now, in one call
+    /// of the engine for all their bands: done while items are prepared in parallel, this
+    /// moves the engine's work for small items out of the bands, where a chunk of text
+    /// lines would keep a few bands busy and the other threads idle. Other items are
+    /// outlined, flattened and clipped into the scratch's segment buffer, then filed by
+    /// band.
     ///
-    /// The coverage is kept until the slot is refilled, so its growth is charged to
-    /// `budget` (after the fill, which writes at most the item's few bands: an overshoot of
-    /// at most their cells before a refusal).
-    pub fn cover(
+    /// What the slot keeps until it is refilled (coverage, filed segments) is charged to
+    /// `budget` as it grows; coverage after the fill, which writes at most the item's few
+    /// bands: an overshoot of at most their cells before a refusal.
+    pub fn prepare(
         &mut self,
+        (shape, transform): (&Shape, DAffine2),
+        scratch: &mut Scratch,
         bands: &Bands,
-        width: u32,
-        engine: &mut dyn CoverageEngine,
+        tolerance: f64,
         budget: &Budget,
     ) -> Result<()> {
-        if matches!(self.geometry, Geometry::Nothing) || !self.fills_bands_at_once() {
-            return Ok(());
+        self.color = shape.color;
+        self.held = Held::Nothing;
+        let engine = &mut *scratch.engine;
+        let (width, height) = (scratch.edges.width(), scratch.edges.height());
+        if let Some(primitive) = Primitive::recognise(&shape.path, &shape.style, transform)
+            .filter(|p| engine.claims(p.kind()))
+        {
+            let (lo, hi) = primitive_y_range(&primitive);
+            self.bands = bands.reached(lo, hi);
+            let region = PrimitiveRegion {
+                primitive,
+                width,
+                height,
+                rows: bands.rows_of_all(&self.bands),
+            };
+            return self.keep_coverage(budget, |out| engine.fill_primitive(&region, out));
         }
+        let canvas = DVec2::new(width as f64, height as f64);
+        let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
+        let edges = &mut scratch.edges;
+        edges.reset(width, height);
+        flatten(&outline.path, tolerance, edges);
+        if let Some(refusal) = edges.take_refusal() {
+            self.clear();
+            return Err(refusal);
+        }
+        self.rule = outline.rule;
+        let Some(extent) = edges.y_range() else {
+            self.clear();
+            return Ok(());
+        };
+        self.bands = bands.reached(extent.0, extent.1);
+        if self.bands.len() > UNFILED_BANDS {
+            return self.file_by_band(edges.lines(), extent, bands, budget);
+        }
+        let region = FillRegion::part(
+            edges.lines(),
+            Some(extent),
+            width,
+            height,
+            self.rule,
+            bands.rows_of_all(&self.bands),
+        );
+        self.keep_coverage(budget, |out| engine.fill(&region, out))
+    }
+
+    /// Keep the coverage `fill` makes, charging its buffers' growth to `budget`.
+    fn keep_coverage(&mut self, budget: &Budget, fill: impl FnOnce(&mut Coverage)) -> Result<()> {
         let held = |c: &Coverage| {
             c.cells.capacity() * size_of::<crate::Cell>()
                 + c.spans.capacity() * size_of::<crate::Span>()
         };
-        let mut out = std::mem::take(&mut self.early);
-        let before = held(&out);
-        self.coverage(self.bands.clone(), bands, width, engine, &mut out);
-        let after = held(&out);
-        self.early = out;
+        let before = held(&self.early);
+        fill(&mut self.early);
+        let after = held(&self.early);
         if after > before {
             if let Err(refusal) =
                 budget.charge("coverage kept for the bands", (after - before) as u64)
@@ -139,64 +207,19 @@ impl Prepared {
                 return Err(refusal);
             }
         }
-        self.covered = true;
+        self.held = Held::Coverage;
         Ok(())
     }
 
-    /// The coverage made by [`Prepared::cover`], if it was.
-    pub fn covered(&self) -> Option<&Coverage> {
-        self.covered.then_some(&self.early)
-    }
-
-    /// Outline, flatten, clip and file `shape` by band — or keep it whole as a primitive
-    /// when `engine` claims it.
-    pub fn prepare(
+    /// File `lines` by band (counting sort: one pass to count, one to place).
+    fn file_by_band(
         &mut self,
-        shape: &Shape,
-        transform: DAffine2,
-        engine: &dyn CoverageEngine,
+        lines: &[Line],
+        extent: (f64, f64),
         bands: &Bands,
-        tolerance: f64,
         budget: &Budget,
     ) -> Result<()> {
-        self.color = shape.color;
-        self.covered = false;
-        if let Some(primitive) = Primitive::recognise(&shape.path, &shape.style, transform)
-            .filter(|p| engine.claims(p.kind()))
-        {
-            let (lo, hi) = primitive_y_range(&primitive);
-            self.geometry = Geometry::Primitive(primitive);
-            self.rule = FillRule::NonZero;
-            self.bands = bands.reached(lo, hi);
-            return Ok(());
-        }
-        let (w, h) = (self.edges.width(), self.edges.height());
-        let canvas = DVec2::new(w as f64, h as f64);
-        let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
-        self.edges.reset(w, h);
-        flatten(&outline.path, tolerance, &mut self.edges);
-        if let Some(refusal) = self.edges.take_refusal() {
-            self.clear();
-            return Err(refusal);
-        }
-        self.rule = outline.rule;
-        self.file_by_band(bands, budget)
-    }
-
-    /// Find the bands the segments reach and, when they are many, file the segments by
-    /// band (counting sort: one pass to count, one to place).
-    fn file_by_band(&mut self, bands: &Bands, budget: &Budget) -> Result<()> {
-        let Some((lo, hi)) = self.edges.y_range() else {
-            self.clear();
-            return Ok(());
-        };
-        let all = bands.reached(lo, hi);
-        self.bands = all.clone();
-        if all.len() <= UNFILED_BANDS {
-            self.geometry = Geometry::Lines;
-            return Ok(());
-        }
-        let lines = self.edges.lines();
+        let all = self.bands.clone();
         let reach = |l: &Line| bands.reached(l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
         let starts = &mut self.starts;
         starts.clear();
@@ -222,10 +245,8 @@ impl Prepared {
         // Place each segment at its band's next free slot, counting in `starts[i]` (which
         // ends at band i + 1's start), then shift back.
         self.filed.clear();
-        self.filed.resize(
-            starts[all.len()] as usize,
-            Line::new(DVec2::ZERO, DVec2::ZERO),
-        );
+        self.filed
+            .resize(filed, Line::new(DVec2::ZERO, DVec2::ZERO));
         for l in lines {
             for b in reach(l) {
                 let slot = &mut starts[(b - all.start) as usize];
@@ -235,64 +256,39 @@ impl Prepared {
         }
         starts.rotate_right(1);
         starts[0] = 0;
-        self.geometry = Geometry::Filed;
+        self.held = Held::Filed { extent };
         Ok(())
     }
 
-    /// Whether one call of [`Prepared::coverage`] can cover several of its bands (its
-    /// segments are not filed by band).
-    pub fn fills_bands_at_once(&self) -> bool {
-        !matches!(self.geometry, Geometry::Filed)
-    }
-
-    /// The item's coverage in the bands `reach` (within those it reaches; a single band
-    /// unless [`Prepared::fills_bands_at_once`]), into `out`. Engines give the same value to
-    /// a pixel whatever rows they are asked for, so one call for several bands gives what a
-    /// call per band would.
-    pub fn coverage(
+    /// The item's coverage in band `b` (one it reaches, see [`Prepared::bands`]) from its
+    /// filed segments, into `out`; nothing unless it holds filed segments (when it holds
+    /// coverage, [`Prepared::covered`] gives that). Engines give the same value to a pixel
+    /// whatever rows they are asked for, so this gives what one call for all bands would.
+    pub fn band_coverage(
         &self,
-        reach: Range<u32>,
+        b: u32,
         bands: &Bands,
         width: u32,
         engine: &mut dyn CoverageEngine,
         out: &mut Coverage,
     ) {
-        let b = reach.start;
-        let rows = b * bands.rows..bands.rows_of(reach.end - 1).end;
-        let height = bands.height;
-        let lines = match &self.geometry {
-            Geometry::Nothing => {
-                out.clear();
-                return;
-            }
-            Geometry::Primitive(primitive) => {
-                let region = PrimitiveRegion {
-                    primitive: *primitive,
-                    width,
-                    height,
-                    rows,
-                };
-                engine.fill_primitive(&region, out);
-                return;
-            }
-            Geometry::Lines => self.edges.lines(),
-            Geometry::Filed => {
-                debug_assert_eq!(reach.len(), 1, "filed segments are read one band at a time");
-                let i = (b - self.bands.start) as usize;
-                &self.filed[self.starts[i] as usize..self.starts[i + 1] as usize]
-            }
+        let Held::Filed { extent } = self.held else {
+            out.clear();
+            return;
         };
-        let extent = self.edges.y_range();
+        let i = (b - self.bands.start) as usize;
+        let lines = &self.filed[self.starts[i] as usize..self.starts[i + 1] as usize];
+        let rows = bands.rows_of(b);
         engine.fill(
-            &FillRegion::part(lines, extent, width, height, self.rule, rows),
+            &FillRegion::part(lines, Some(extent), width, bands.height, self.rule, rows),
             out,
         );
     }
 }
 
-/// Items reaching at most this many bands keep one list of segments for all of them: each
-/// band's engine passes over the segments outside its rows (a comparison or two each), which
-/// costs less than counting and copying them into bands.
+/// Items reaching at most this many bands are filled once for all of them: the engine
+/// passes over the segments outside a band's rows (a comparison or two each), which costs
+/// less than counting and copying them into bands.
 const UNFILED_BANDS: usize = 3;
 
 /// The y extent of a primitive, in device pixels.

@@ -10,7 +10,7 @@ use crate::engine::{CoverageEngine, FillRegion};
 use crate::geometry::{flatten, FillRule, Path, DEFAULT_TOLERANCE};
 use crate::scene::Scene;
 use crate::{ColorSpace, Error, Result};
-use item::{Bands, Prepared};
+use item::{Bands, Prepared, Scratch};
 use std::sync::{Arc, Mutex};
 
 mod display_list;
@@ -117,9 +117,6 @@ pub const BAND_ROWS: u32 = 32;
 /// held at once (one composited while the next is prepared): this bounds the segments held.
 const CHUNK: usize = 256;
 
-/// One worker's engine copy and coverage buffer.
-type Scratch = (Box<dyn CoverageEngine>, Coverage);
-
 /// Render `scene` with `engine` on the calling thread.
 pub fn render_with_engine(
     scene: &Scene,
@@ -175,10 +172,15 @@ fn render_bands(
         })
         .collect();
     let list = display_list(scene, scale);
-    let prepare = |slot: &mut Prepared, command: &Command<'_>| match *command {
-        Command::Draw { shape, transform } => {
-            slot.prepare(shape, transform, engine, &bands, options.tolerance, &budget)
-        }
+    let prepare = |slot: &mut Prepared, command: &Command<'_>, scratch: &mut Scratch| match *command
+    {
+        Command::Draw { shape, transform } => slot.prepare(
+            (shape, transform),
+            scratch,
+            &bands,
+            options.tolerance,
+            &budget,
+        ),
         _ => {
             slot.clear();
             Ok(())
@@ -190,7 +192,6 @@ fn render_bands(
                      chunk: &[Command<'_>],
                      slots: &[Prepared]|
      -> Result<()> {
-        let (engine, coverage) = scratch;
         let b = b as u32;
         for (command, item) in chunk.iter().zip(slots) {
             match command {
@@ -199,8 +200,9 @@ fn render_bands(
                 Command::Draw { .. } if item.bands.contains(&b) => match item.covered() {
                     Some(early) => compositor.fill(early, item.color)?,
                     None => {
-                        item.coverage(b..b + 1, &bands, w, &mut **engine, coverage);
-                        compositor.fill(coverage, item.color)?;
+                        let out = &mut scratch.coverage;
+                        item.band_coverage(b, &bands, w, &mut *scratch.engine, out);
+                        compositor.fill(out, item.color)?;
                     }
                 },
                 Command::Draw { .. } => {}
@@ -208,17 +210,17 @@ fn render_bands(
         }
         Ok(())
     };
-    let scratch = || (engine.fork(), Coverage::default());
+    let scratch = || Scratch::new(engine, w, h, &budget);
     if parallel {
-        // Each thread of the pool keeps one engine copy and one coverage buffer for the
-        // whole render (their buffers grow once, not per chunk). Only the thread of that
-        // index takes its lock, and never waits for it: should an engine ever run rayon work
-        // inside `fill` and this thread steal another band meanwhile, that band finds the
-        // lock taken and uses a fresh copy instead of deadlocking.
+        // Each thread of the pool keeps one scratch for the whole render (its buffers grow
+        // once and stay in its cache). Only the thread of that index takes its lock, and
+        // never waits for it: should an engine ever run rayon work inside `fill` and this
+        // thread steal another band meanwhile, that band finds the lock taken and uses a
+        // fresh scratch instead of deadlocking.
         let per_thread: Vec<Mutex<_>> = (0..rayon::current_num_threads())
             .map(|_| Mutex::new(scratch()))
             .collect();
-        let with_scratch = |work: &mut dyn FnMut(&mut Scratch)| {
+        let with_scratch = |work: &mut dyn FnMut(&mut Scratch) -> Result<()>| {
             let own =
                 rayon::current_thread_index().and_then(|i| per_thread.get(i)?.try_lock().ok());
             match own {
@@ -226,34 +228,19 @@ fn render_bands(
                 None => work(&mut scratch()),
             }
         };
-        let composite_band =
-            |band: (usize, &mut Compositor<'_>), chunk: &[Command<'_>], slots: &[Prepared]| {
-                let mut band = Some(band);
-                let mut result = Ok(());
-                with_scratch(&mut |s| {
-                    if let Some(band) = band.take() {
-                        result = composite(s, band, chunk, slots);
-                    }
-                });
-                result
-            };
         // One slot per item of a chunk, refilled chunk after chunk (their buffers reused).
         // While the bands composite one chunk, the next is prepared: threads a chunk's bands
-        // leave idle (its items may all lie in a few bands) outline and flatten meanwhile.
+        // leave idle (its items may all lie in a few bands) outline, flatten and cover
+        // meanwhile.
         let fill_slots = |slots: &mut Vec<Prepared>, chunk: &[Command<'_>]| {
             if slots.len() < chunk.len() {
-                slots.resize_with(chunk.len(), || Prepared::new(w, h, &budget));
+                slots.resize_with(chunk.len(), Prepared::new);
             }
             chunk
                 .par_iter()
                 .zip(slots[..chunk.len()].par_iter_mut())
                 .try_for_each(|(command, slot)| {
-                    prepare(slot, command)?;
-                    let mut covered = Ok(());
-                    with_scratch(&mut |(engine, _)| {
-                        covered = slot.cover(&bands, w, &mut **engine, &budget);
-                    });
-                    covered
+                    with_scratch(&mut |scratch| prepare(slot, command, scratch))
                 })
         };
         let chunks: Vec<&[Command<'_>]> = list.chunks(CHUNK).collect();
@@ -265,10 +252,13 @@ fn render_bands(
             let slots = &current[..chunk.len()];
             let (composited, prepared) = rayon::join(
                 || {
-                    compositors
-                        .par_iter_mut()
-                        .enumerate()
-                        .try_for_each(|band| composite_band(band, chunk, slots))
+                    compositors.par_iter_mut().enumerate().try_for_each(|band| {
+                        let mut band = Some(band);
+                        with_scratch(&mut |scratch| match band.take() {
+                            Some(band) => composite(scratch, band, chunk, slots),
+                            None => Ok(()),
+                        })
+                    })
                 },
                 || match chunks.get(i + 1) {
                     Some(following) => fill_slots(&mut next, following),
@@ -282,31 +272,18 @@ fn render_bands(
     } else {
         // One item at a time, through every band it reaches, while its segments are still
         // in cache.
-        let mut slot = [Prepared::new(w, h, &budget)];
+        let mut slot = [Prepared::new()];
         let mut s = scratch();
         for command in &list {
-            prepare(&mut slot[0], command)?;
-            // An item with one list of segments is filled once for all its bands; each
-            // band's compositor takes its own rows of the coverage.
-            slot[0].cover(&bands, w, &mut *s.0, &budget)?;
-            let item = &slot[0];
-            match command {
-                Command::Draw { .. } => {
-                    for b in item.bands.clone() {
-                        let band = (b as usize, &mut compositors[b as usize]);
-                        composite(&mut s, band, std::slice::from_ref(command), &slot)?;
-                    }
-                }
-                _ => {
-                    for (b, compositor) in compositors.iter_mut().enumerate() {
-                        composite(
-                            &mut s,
-                            (b, compositor),
-                            std::slice::from_ref(command),
-                            &slot,
-                        )?;
-                    }
-                }
+            prepare(&mut slot[0], command, &mut s)?;
+            let one = std::slice::from_ref(command);
+            let reach = match command {
+                Command::Draw { .. } => slot[0].bands.clone(),
+                _ => 0..bands.count(),
+            };
+            for b in reach {
+                let band = (b as usize, &mut compositors[b as usize]);
+                composite(&mut s, band, one, &slot)?;
             }
         }
     }

@@ -182,14 +182,13 @@ impl<'a> Compositor<'a> {
         Ok(())
     }
 
-    /// Composite a solid colour through `coverage` (cells and spans, absolute y) onto the
-    /// top layer. Cells and spans outside the compositor's rows are left out, so coverage
-    /// made for several bands can be handed to each.
+    /// Composite a solid colour through `coverage` (cells and spans, absolute y, in row
+    /// order: see [`Coverage::sort_by_row`]) onto the top layer. Only the compositor's own
+    /// rows are read (found by binary search), so coverage made for several bands can be
+    /// handed to each at no cost per band beyond its own pixels.
     pub fn fill(&mut self, coverage: &Coverage, color: Color) -> Result<()> {
-        let rows = self.rows.clone();
-        let cells = coverage.cells.iter().filter(|c| rows.contains(&c.y));
-        let spans = coverage.spans.iter().filter(|s| rows.contains(&s.y));
-        if cells.clone().next().is_none() && spans.clone().next().is_none() {
+        let (cells, spans) = coverage.in_rows(self.rows.clone());
+        if cells.is_empty() && spans.is_empty() {
             return Ok(());
         }
         let paint = premultiplied(color, self.space);
@@ -202,11 +201,11 @@ impl<'a> Compositor<'a> {
                 (layer, Some(dirty))
             }
         };
-        for c in cells.clone() {
+        for c in cells {
             let at = (c.y - y0) as usize * w + c.x as usize;
             over(&mut layer[at], paint.map(|v| v * c.value));
         }
-        for s in spans.clone() {
+        for s in spans {
             let src = paint.map(|v| v * s.value);
             let row = &mut layer[(s.y - y0) as usize * w..][s.x0 as usize..s.x1 as usize];
             if src[3] >= 1.0 {

@@ -45,6 +45,29 @@ impl Coverage {
         self.spans.clear();
     }
 
+    /// Put cells and spans in row order (a pixel appears once, so the order within a row
+    /// changes nothing). Engines mostly emit rows in order already: then this only checks.
+    pub fn sort_by_row(&mut self) {
+        if !self.cells.is_sorted_by_key(|c| c.y) {
+            self.cells.sort_unstable_by_key(|c| c.y);
+        }
+        if !self.spans.is_sorted_by_key(|s| s.y) {
+            self.spans.sort_unstable_by_key(|s| s.y);
+        }
+    }
+
+    /// The cells and spans of the rows `rows`, by binary search: the coverage must be in row
+    /// order ([`Coverage::sort_by_row`]).
+    pub fn in_rows(&self, rows: std::ops::Range<u32>) -> (&[Cell], &[Span]) {
+        debug_assert!(self.cells.is_sorted_by_key(|c| c.y), "cells in row order");
+        debug_assert!(self.spans.is_sorted_by_key(|s| s.y), "spans in row order");
+        let cells = &self.cells[self.cells.partition_point(|c| c.y < rows.start)..];
+        let cells = &cells[..cells.partition_point(|c| c.y < rows.end)];
+        let spans = &self.spans[self.spans.partition_point(|s| s.y < rows.start)..];
+        let spans = &spans[..spans.partition_point(|s| s.y < rows.end)];
+        (cells, spans)
+    }
+
     /// The coverage as a dense row-major `width × height` array (for tests and metrics).
     pub fn to_dense(&self, width: u32, height: u32) -> Vec<f64> {
         let mut out = vec![0.0; width as usize * height as usize];
@@ -93,5 +116,57 @@ mod tests {
         };
         assert_eq!(c.to_dense(3, 2), vec![0.0, 0.0, 0.0, 0.25, 1.0, 1.0]);
         assert_eq!(c.total(), 2.25);
+    }
+
+    #[test]
+    fn rows_found_by_search_are_the_rows_filtered() {
+        // Rows scrambled by a multiplicative step (37 is prime to 101).
+        let ys: Vec<u32> = (0..101).map(|i| (i * 37) % 101).collect();
+        let mut c = Coverage {
+            cells: ys
+                .iter()
+                .map(|&y| Cell {
+                    x: y % 7,
+                    y,
+                    value: 0.5,
+                })
+                .collect(),
+            spans: ys
+                .iter()
+                .map(|&y| Span {
+                    x0: 8,
+                    x1: 9 + y % 3,
+                    y,
+                    value: 1.0,
+                })
+                .collect(),
+        };
+        let (total, dense) = (c.total(), c.to_dense(16, 101));
+        c.sort_by_row();
+        assert_eq!(
+            (c.total(), c.to_dense(16, 101)),
+            (total, dense),
+            "same pixels"
+        );
+        for rows in [0..0, 0..101, 5..6, 17..64, 100..200, 3..2] {
+            let (cells, spans) = c.in_rows(rows.clone());
+            let want_cells: Vec<Cell> = c
+                .cells
+                .iter()
+                .filter(|v| rows.contains(&v.y))
+                .copied()
+                .collect();
+            let want_spans: Vec<Span> = c
+                .spans
+                .iter()
+                .filter(|v| rows.contains(&v.y))
+                .copied()
+                .collect();
+            assert_eq!(
+                (cells, spans),
+                (&want_cells[..], &want_spans[..]),
+                "rows {rows:?}"
+            );
+        }
     }
 }

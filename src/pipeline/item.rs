@@ -125,13 +125,14 @@ impl Prepared {
         matches!(self.held, Held::Coverage).then_some(&self.early)
     }
 
-    /// Make `shape` ready for the bands. A primitive the engine claims, and an item whose
-    /// segments reach at most [`UNFILED_BANDS`] bands, get their coverage now, in one call
-    /// of the engine for all their bands: done while items are prepared in parallel, this
-    /// moves the engine's work for small items out of the bands, where a chunk of text
-    /// lines would keep a few bands busy and the other threads idle. Other items are
-    /// outlined, flattened and clipped into the scratch's segment buffer, then filed by
-    /// band.
+    /// Make `shape` ready for the bands: outline, flatten and clip it into the scratch's
+    /// segment buffer, then get its coverage now, in one call of the engine for all the
+    /// bands it reaches — done while items are prepared in parallel, this moves the
+    /// engine's work out of the bands, where a chunk of text lines would keep a few bands
+    /// busy and the other threads idle. With `file_large`, an item of many segments
+    /// reaching many bands ([`Prepared::files`]) is filed by band instead, so that its
+    /// bands are rasterised in parallel. A primitive the engine claims is always covered
+    /// at once.
     ///
     /// What the slot keeps until it is refilled (coverage, filed segments) is charged to
     /// `budget` as it grows; coverage after the fill, which writes at most the item's few
@@ -142,6 +143,7 @@ impl Prepared {
         scratch: &mut Scratch,
         bands: &Bands,
         tolerance: f64,
+        file_large: bool,
         budget: &Budget,
     ) -> Result<()> {
         self.color = shape.color;
@@ -176,7 +178,7 @@ impl Prepared {
             return Ok(());
         };
         self.bands = bands.reached(extent.0, extent.1);
-        if self.bands.len() > UNFILED_BANDS {
+        if file_large && Prepared::files(self.bands.len(), edges.lines().len()) {
             return self.file_by_band(edges.lines(), extent, bands, budget);
         }
         let region = FillRegion::part(
@@ -198,6 +200,8 @@ impl Prepared {
         };
         let before = held(&self.early);
         fill(&mut self.early);
+        // Each band's compositor finds its rows by binary search.
+        self.early.sort_by_row();
         let after = held(&self.early);
         if after > before {
             if let Err(refusal) =
@@ -283,13 +287,19 @@ impl Prepared {
             &FillRegion::part(lines, Some(extent), width, bands.height, self.rule, rows),
             out,
         );
+        out.sort_by_row();
     }
 }
 
-/// Items reaching at most this many bands are filled once for all of them: the engine
-/// passes over the segments outside a band's rows (a comparison or two each), which costs
-/// less than counting and copying them into bands.
-const UNFILED_BANDS: usize = 3;
+impl Prepared {
+    /// Whether an item reaching `bands` bands with `segments` segments is filed by band
+    /// when items are prepared in parallel: when it is big enough for one thread covering
+    /// it alone to hold up the others, and reaches enough bands to share out. Smaller
+    /// items cost less covered at once than counted and copied into bands.
+    fn files(bands: usize, segments: usize) -> bool {
+        bands > 3 && segments >= 4096
+    }
+}
 
 /// The y extent of a primitive, in device pixels.
 fn primitive_y_range(p: &Primitive) -> (f64, f64) {

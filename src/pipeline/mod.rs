@@ -172,6 +172,8 @@ fn render_bands(
         })
         .collect();
     let list = display_list(scene, scale);
+    // Large items are filed by band only when their bands can then be rasterised in
+    // parallel.
     let prepare = |slot: &mut Prepared, command: &Command<'_>, scratch: &mut Scratch| match *command
     {
         Command::Draw { shape, transform } => slot.prepare(
@@ -179,6 +181,7 @@ fn render_bands(
             scratch,
             &bands,
             options.tolerance,
+            parallel,
             &budget,
         ),
         _ => {

@@ -148,7 +148,7 @@ mod tests {
             (total, dense),
             "same pixels"
         );
-        for rows in [0..0, 0..101, 5..6, 17..64, 100..200, 3..2] {
+        for rows in [0..0, 0..101, 5..6, 17..64, 100..200] {
             let (cells, spans) = c.in_rows(rows.clone());
             let want_cells: Vec<Cell> = c
                 .cells

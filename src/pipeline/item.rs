@@ -1,5 +1,5 @@
-//! One draw item made ready for the bands: its coverage, made at once when it reaches few
-//! bands (or is a primitive its engine claims), or its clipped segments filed by band.
+//! One draw item made ready for the bands: its coverage for all of them, made at once, or
+//! (a large item drawn in parallel) its clipped segments filed by band.
 
 use super::display_list::outline;
 use crate::budget::Budget;

@@ -82,7 +82,14 @@ fn scenes(c: &mut Criterion) {
             .sample_size(20)
             .warm_up_time(Duration::from_secs(1))
             .measurement_time(Duration::from_secs(4));
-        for method in ["exact", "point", "supersample:16:box", "cone"] {
+        for method in [
+            "exact",
+            "point",
+            "supersample:16:box",
+            "cone",
+            "abuffer:16:rgss",
+            "ssaa:4:box",
+        ] {
             let m: Method = method.parse().unwrap();
             group.bench_function(BenchmarkId::from_parameter(method), |b| {
                 b.iter(|| prefilter::render(black_box(&scene), &m, &options).unwrap())

@@ -2,17 +2,17 @@
 //! stages each draw item goes through — primitive or outline (device transform, stroke),
 //! flatten, clip, coverage, composite — band by band.
 
-use crate::budget::{Budget, DEFAULT_MAX_MEMORY};
-use crate::composite::{Compositor, Image};
+use crate::budget::DEFAULT_MAX_MEMORY;
+use crate::composite::Image;
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, FillRegion};
 use crate::geometry::{flatten, FillRule, Path, DEFAULT_TOLERANCE};
 use crate::scene::Scene;
 use crate::{ColorSpace, Error, Result};
-use item::{Bands, Prepared, Scratch};
-use std::sync::{Arc, Mutex};
+use bands::render_bands;
 
+mod bands;
 mod display_list;
 mod item;
 pub(crate) use display_list::canvas_in_user_space;
@@ -140,160 +140,6 @@ pub fn render_parallel(
     let mut prototype = engine.fork();
     prototype.prepare();
     render_bands(scene, &*prototype, options, true)
-}
-
-fn render_bands(
-    scene: &Scene,
-    engine: &dyn CoverageEngine,
-    options: &RenderOptions,
-    parallel: bool,
-) -> Result<Image> {
-    use rayon::prelude::*;
-    check_tolerance(options.tolerance)?;
-    // On a pool of one thread the serial order (one item at a time) is the faster one, and
-    // gives the same pixels.
-    let parallel = parallel && rayon::current_num_threads() > 1;
-    let (w, h, scale) = canvas_size(scene, options)?;
-    let budget = Arc::new(Budget::new(options.max_memory));
-    budget.charge("the canvas", w as u64 * h as u64 * 16)?;
-    let mut image = Image::new(w, h);
-    let bands = Bands {
-        rows: BAND_ROWS,
-        height: h,
-        margin: engine.reach() as f64 + 1.0,
-    };
-    let mut compositors: Vec<Compositor<'_>> = image
-        .data
-        .chunks_mut((BAND_ROWS * w) as usize)
-        .enumerate()
-        .map(|(b, base)| {
-            let rows = bands.rows_of(b as u32);
-            Compositor::new(base, w, rows, options.color_space, &budget)
-        })
-        .collect();
-    let list = display_list(scene, scale);
-    // Large items are filed by band only when their bands can then be rasterised in
-    // parallel.
-    let prepare = |slot: &mut Prepared, command: &Command<'_>, scratch: &mut Scratch| match *command
-    {
-        Command::Draw { shape, transform } => slot.prepare(
-            (shape, transform),
-            scratch,
-            &bands,
-            options.tolerance,
-            parallel,
-            &budget,
-        ),
-        _ => {
-            slot.clear();
-            Ok(())
-        }
-    };
-    // Composite band `b` of the items `chunk` (prepared in `slots`), in paint order.
-    let composite = |scratch: &mut Scratch,
-                     (b, compositor): (usize, &mut Compositor<'_>),
-                     chunk: &[Command<'_>],
-                     slots: &[Prepared]|
-     -> Result<()> {
-        let b = b as u32;
-        for (command, item) in chunk.iter().zip(slots) {
-            match command {
-                Command::PushLayer => compositor.push_layer(),
-                Command::PopLayer(opacity) => compositor.pop_layer(*opacity)?,
-                Command::Draw { .. } if item.bands.contains(&b) => match item.covered() {
-                    Some(early) => compositor.fill(early, item.color)?,
-                    None => {
-                        let out = &mut scratch.coverage;
-                        item.band_coverage(b, &bands, w, &mut *scratch.engine, out);
-                        compositor.fill(out, item.color)?;
-                    }
-                },
-                Command::Draw { .. } => {}
-            }
-        }
-        Ok(())
-    };
-    let scratch = || Scratch::new(engine, w, h, &budget);
-    if parallel {
-        // Each thread of the pool keeps one scratch for the whole render (its buffers grow
-        // once and stay in its cache). Only the thread of that index takes its lock, and
-        // never waits for it: should an engine ever run rayon work inside `fill` and this
-        // thread steal another band meanwhile, that band finds the lock taken and uses a
-        // fresh scratch instead of deadlocking.
-        let per_thread: Vec<Mutex<_>> = (0..rayon::current_num_threads())
-            .map(|_| Mutex::new(scratch()))
-            .collect();
-        let with_scratch = |work: &mut dyn FnMut(&mut Scratch) -> Result<()>| {
-            let own =
-                rayon::current_thread_index().and_then(|i| per_thread.get(i)?.try_lock().ok());
-            match own {
-                Some(mut own) => work(&mut own),
-                None => work(&mut scratch()),
-            }
-        };
-        // One slot per item of a chunk, refilled chunk after chunk (their buffers reused).
-        // While the bands composite one chunk, the next is prepared: threads a chunk's bands
-        // leave idle (its items may all lie in a few bands) outline, flatten and cover
-        // meanwhile.
-        let fill_slots = |slots: &mut Vec<Prepared>, chunk: &[Command<'_>]| {
-            if slots.len() < chunk.len() {
-                slots.resize_with(chunk.len(), Prepared::new);
-            }
-            chunk
-                .par_iter()
-                .zip(slots[..chunk.len()].par_iter_mut())
-                .try_for_each(|(command, slot)| {
-                    with_scratch(&mut |scratch| prepare(slot, command, scratch))
-                })
-        };
-        let chunks: Vec<&[Command<'_>]> = list.chunks(CHUNK).collect();
-        let (mut current, mut next) = (Vec::new(), Vec::new());
-        if let Some(first) = chunks.first() {
-            fill_slots(&mut current, first)?;
-        }
-        for (i, chunk) in chunks.iter().enumerate() {
-            let slots = &current[..chunk.len()];
-            let (composited, prepared) = rayon::join(
-                || {
-                    compositors.par_iter_mut().enumerate().try_for_each(|band| {
-                        let mut band = Some(band);
-                        with_scratch(&mut |scratch| match band.take() {
-                            Some(band) => composite(scratch, band, chunk, slots),
-                            None => Ok(()),
-                        })
-                    })
-                },
-                || match chunks.get(i + 1) {
-                    Some(following) => fill_slots(&mut next, following),
-                    None => Ok(()),
-                },
-            );
-            composited?;
-            prepared?;
-            std::mem::swap(&mut current, &mut next);
-        }
-    } else {
-        // One item at a time, through every band it reaches, while its segments are still
-        // in cache.
-        let mut slot = [Prepared::new()];
-        let mut s = scratch();
-        for command in &list {
-            prepare(&mut slot[0], command, &mut s)?;
-            let one = std::slice::from_ref(command);
-            let reach = match command {
-                Command::Draw { .. } => slot[0].bands.clone(),
-                _ => 0..bands.count(),
-            };
-            for b in reach {
-                let band = (b as usize, &mut compositors[b as usize]);
-                composite(&mut s, band, one, &slot)?;
-            }
-        }
-    }
-    for compositor in compositors {
-        compositor.finish()?;
-    }
-    Ok(image)
 }
 
 /// The coverage of one path in device pixels on a `width × height` canvas, as a dense

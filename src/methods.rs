@@ -333,7 +333,7 @@ mod tests {
         assert!(e.to_string().contains("between 1 and"), "{e}");
         let e = "exact:3".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("no arguments"), "{e}");
-        let e = "abuffer:8:rooks".parse::<Method>().unwrap_err();
+        let e = "abuffer:8:rgss".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("cannot have 8 samples"), "{e}");
         let e = "abuffer:16".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("abuffer:N:PATTERN"), "{e}");

@@ -45,29 +45,24 @@ impl SampleRow {
     }
 }
 
-/// The supersample pattern's `n` whose tile holds exactly `count` samples in one pixel, if
-/// there is one (see [`SampleSet::for_pattern`]).
-fn pattern_n(pattern: Pattern, count: u32) -> Option<u32> {
-    (1..=16).find(|&n| pattern.tile(n) == 1 && pattern.density(n) == count as f64)
-}
-
 impl SampleSet {
-    /// The samples of `pattern` with exactly `count` (4, 8, 16, 32 or 64) in each pixel: the
-    /// points of the supersample pattern at the `n` whose one-pixel tile holds `count`
-    /// (`n² = count` for most patterns, `⌈n²/2⌉` for checker, `2n²` for quincunx and
-    /// flipquad). Each point of the tile `[0, 1)²` belongs to that pixel alone (a point on
-    /// the pixel's left or top side is not shared with the neighbour, unlike the supersample
-    /// engine's closed box). Refuses a pattern with no such `n` (fliptri never has one).
+    /// The samples of `pattern` with exactly `count` (4, 8, 16, 32 or 64) in each pixel
+    /// ([`Pattern::points_per_pixel`]: the supersample pattern's own points where its
+    /// one-pixel tile holds `count`, the same construction with `count` samples for the
+    /// patterns built on cells or from a count). Each point of `[0, 1)²` belongs to that
+    /// pixel alone (a point on the pixel's left or top side is not shared with the
+    /// neighbour, unlike the supersample engine's closed box). Refuses a pattern that
+    /// cannot hold `count`, naming the counts it can.
     pub fn for_pattern(pattern: Pattern, count: u32, method: &str) -> Result<SampleSet> {
         if ![4, 8, 16, 32, 64].contains(&count) {
             return Err(Error::Method(format!(
                 "{method}: N must be 4, 8, 16, 32 or 64 samples per pixel, not {count}"
             )));
         }
-        let Some(n) = pattern_n(pattern, count) else {
+        let Some(points) = pattern.points_per_pixel(count) else {
             let can: Vec<String> = [4u32, 8, 16, 32, 64]
                 .into_iter()
-                .filter(|&c| pattern_n(pattern, c).is_some())
+                .filter(|&c| pattern.points_per_pixel(c).is_some())
                 .map(|c| c.to_string())
                 .collect();
             let can = if can.is_empty() {
@@ -80,7 +75,7 @@ impl SampleSet {
                  (it can have: {can})"
             )));
         };
-        Ok(SampleSet::from_points(pattern.points(n)))
+        Ok(SampleSet::from_points(points))
     }
 
     /// The samples `points` (offsets in `[0, 1)²` from the pixel's corner, at most 64).
@@ -367,8 +362,9 @@ mod tests {
 
     #[test]
     fn patterns_that_cannot_have_n_are_refused() {
-        let e = SampleSet::for_pattern(Pattern::Rooks, 8, "abuffer:8:rooks").unwrap_err();
+        let e = SampleSet::for_pattern(Pattern::Rgss, 8, "abuffer:8:rgss").unwrap_err();
         assert!(e.to_string().contains("4, 16, 64"), "{e}");
+        assert!(SampleSet::for_pattern(Pattern::Rooks, 8, "x").is_ok());
         let e = SampleSet::for_pattern(Pattern::Fliptri, 16, "x").unwrap_err();
         assert!(e.to_string().contains("none of"), "{e}");
         assert!(SampleSet::for_pattern(Pattern::Checker, 32, "x").is_ok());

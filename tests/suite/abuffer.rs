@@ -49,8 +49,9 @@ fn abuffer_specs() -> Vec<String> {
 #[test]
 fn patterns_and_n_accepted_or_refused_clearly() {
     let specs = abuffer_specs();
-    // n² patterns at 4, 16, 64; checker, quincunx and flipquad at 8 and 32.
-    assert_eq!(specs.len(), 8 * 3 + 3 * 2, "{specs:?}");
+    // Patterns built on cells or from a count at all five N; rgss (a turned N × N grid) at
+    // 4, 16, 64; checker, quincunx and flipquad at 8 and 32; fliptri never.
+    assert_eq!(specs.len(), 7 * 5 + 3 + 3 * 2, "{specs:?}");
     for p in Pattern::ALL {
         let can = specs
             .iter()
@@ -149,7 +150,11 @@ fn single_item_coverage_is_the_supersample_count() {
         if pattern.is_shared() {
             continue;
         }
-        let n = pattern_n(pattern, count);
+        // The supersample engine's patterns hold n² samples (or ⌈n²/2⌉, 2n²): the other
+        // counts have no such twin, and are checked by direct counts in `rms_error`.
+        let Some(n) = pattern_n(pattern, count) else {
+            continue;
+        };
         let mut engine = SupersampleEngine::new(n, Filter::Box, pattern).unwrap();
         for (path, rule) in shapes() {
             let mut scene = Scene::new(40.0, 36.0);
@@ -196,11 +201,9 @@ fn half_plane_area(c: DVec2, normal: DVec2) -> f64 {
         / 2.0
 }
 
-/// The pattern's `n` whose points are `count` samples per pixel.
-fn pattern_n(pattern: Pattern, count: u32) -> u32 {
-    (1..=8)
-        .find(|&n| pattern.tile(n) == 1 && pattern.points(n).len() == count as usize)
-        .unwrap()
+/// The supersample pattern's `n` whose points are `count` samples per pixel, if any.
+fn pattern_n(pattern: Pattern, count: u32) -> Option<u32> {
+    (1..=8).find(|&n| pattern.tile(n) == 1 && pattern.points(n).len() == count as usize)
 }
 
 /// RMS coverage error of random edges through one pixel: `trials` half-planes, each through
@@ -213,7 +216,7 @@ fn rms_error(spec: &str, trials: usize, near_axis: bool, seed: u64) -> f64 {
     let mut parts = spec.split(':').skip(1);
     let count: u32 = parts.next().unwrap().parse().unwrap();
     let pattern: Pattern = parts.next().unwrap().parse().unwrap();
-    let points = pattern.points(pattern_n(pattern, count));
+    let points = pattern.points_per_pixel(count).unwrap();
     let options = RenderOptions::default();
     let mut rng = Rng::new(seed);
     let mut sum = 0.0;

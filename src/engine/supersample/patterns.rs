@@ -220,19 +220,7 @@ impl Pattern {
                     }
                 }
             }
-            Pattern::Rooks => {
-                let mut perm: Vec<usize> = (0..m).collect();
-                for k in (1..m).rev() {
-                    perm.swap(k, rng.below(k as u64 + 1) as usize);
-                }
-                let mf = m as f64;
-                for (k, &row) in perm.iter().enumerate() {
-                    out.push(inner([
-                        (k as f64 + rng.open01()) / mf,
-                        (row as f64 + rng.open01()) / mf,
-                    ]));
-                }
-            }
+            Pattern::Rooks => out = rooks(m, &mut rng),
             Pattern::Halton => {
                 for k in 1..=m as u64 {
                     out.push(inner([radical_inverse(k, 2), radical_inverse(k, 3)]));
@@ -242,6 +230,86 @@ impl Pattern {
         }
         out
     }
+}
+
+impl Pattern {
+    /// The samples of the pattern with exactly `count` in the unit pixel `[0, 1)²`, each
+    /// the pixel's own (the A-buffer's samples). The pattern's own [`Pattern::points`] at
+    /// the `n` whose one-pixel tile holds `count`, when there is one; otherwise, for the
+    /// patterns built on cells or from a count, the same construction with `count`
+    /// samples: `grid`, `stratified` and `jittered` on `a × b` cells (`a` columns, the
+    /// power of two at or above √count, `b = count / a` rows: 8 = 4 × 2, 32 = 8 × 4);
+    /// `random`, `rooks` (count-rooks) and `halton` with `count` points in place of N²,
+    /// `poisson` at distance 0.7/√count. `None` where the structure cannot hold `count`:
+    /// rgss is a turned N × N grid (N² samples); checker, quincunx and flipquad hold
+    /// ⌈N²/2⌉ and 2N², fliptri 1.25·N² (never whole in one pixel).
+    pub fn points_per_pixel(self, count: u32) -> Option<Vec<[f64; 2]>> {
+        let own = (1..=16).find(|&n| self.tile(n) == 1 && self.density(n) == count as f64);
+        if let Some(n) = own {
+            return Some(self.points(n));
+        }
+        if count == 0 {
+            return None;
+        }
+        let m = count as usize;
+        let a = 1u32 << count.ilog2().div_ceil(2);
+        let b = count / a;
+        let cells = a * b == count;
+        let (af, bf) = (a as f64, b as f64);
+        let mut rng = SplitMix::new(0x5eed_c000 ^ ((self as u64) << 32) ^ count as u64);
+        let mut out = Vec::with_capacity(m);
+        match self {
+            Pattern::Grid | Pattern::Stratified | Pattern::Jittered if cells => {
+                for j in 0..b {
+                    let row = rng.open01();
+                    for i in 0..a {
+                        let (x, y) = match self {
+                            Pattern::Grid => (0.5, 0.5),
+                            Pattern::Stratified => (rng.open01(), row),
+                            _ => (rng.open01(), rng.open01()),
+                        };
+                        out.push(inner([(i as f64 + x) / af, (j as f64 + y) / bf]));
+                    }
+                }
+            }
+            Pattern::Random => {
+                for _ in 0..m {
+                    out.push(inner([rng.open01(), rng.open01()]));
+                }
+            }
+            Pattern::Rooks => out = rooks(m, &mut rng),
+            Pattern::Halton => {
+                for k in 1..=m as u64 {
+                    out.push(inner([radical_inverse(k, 2), radical_inverse(k, 3)]));
+                }
+            }
+            Pattern::Poisson => {
+                let seed = 0x9015_c011 ^ count as u64;
+                out = poisson_points(m, seed, 0.7 / (count as f64).sqrt()).0;
+            }
+            _ => return None,
+        }
+        Some(out)
+    }
+}
+
+/// `m`-rooks: sample k in column k and row π(k) of the m × m grid (π a random permutation
+/// from `rng`), jittered inside its fine cell.
+fn rooks(m: usize, rng: &mut SplitMix) -> Vec<[f64; 2]> {
+    let mut perm: Vec<usize> = (0..m).collect();
+    for k in (1..m).rev() {
+        perm.swap(k, rng.below(k as u64 + 1) as usize);
+    }
+    let mf = m as f64;
+    perm.iter()
+        .enumerate()
+        .map(|(k, &row)| {
+            inner([
+                (k as f64 + rng.open01()) / mf,
+                (row as f64 + rng.open01()) / mf,
+            ])
+        })
+        .collect()
 }
 
 /// Round to the sample quantum, strictly inside `(0, 1)`.
@@ -282,9 +350,18 @@ fn radical_inverse(mut k: u64, b: u64) -> f64 {
 /// row all miss, `d` shrinks by 2 % (points kept so far are further apart still); the `d`
 /// returned is the one every pair satisfies.
 fn poisson(n: u32) -> (Vec<[f64; 2]>, f64) {
-    let m = n as usize * n as usize;
-    let mut rng = SplitMix::new(0x9015_5011 ^ n as u64);
-    let mut d = 0.7 / n as f64;
+    poisson_points(
+        n as usize * n as usize,
+        0x9015_5011 ^ n as u64,
+        0.7 / n as f64,
+    )
+}
+
+/// `m` Poisson-disk points on the unit torus by dart throwing from `seed`, starting at
+/// distance `d` (see [`poisson`]), and the distance every pair satisfies.
+fn poisson_points(m: usize, seed: u64, d: f64) -> (Vec<[f64; 2]>, f64) {
+    let mut rng = SplitMix::new(seed);
+    let mut d = d;
     // Background grid: cells of side ≤ d/√2 hold at most one point.
     let g = ((std::f64::consts::SQRT_2 / d).ceil() as usize).max(1);
     let mut grid: Vec<u32> = vec![u32::MAX; g * g];
@@ -389,5 +466,85 @@ impl std::str::FromStr for Pattern {
                     names.join(", ")
                 ))
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Which of `count` cells of a `cols × rows` grid over the pixel each point falls in.
+    fn cells(points: &[[f64; 2]], cols: u32, rows: u32) -> Vec<u32> {
+        let mut n = vec![0; (cols * rows) as usize];
+        for p in points {
+            let (i, j) = ((p[0] * cols as f64) as u32, (p[1] * rows as f64) as u32);
+            n[(j * cols + i) as usize] += 1;
+        }
+        n
+    }
+
+    #[test]
+    fn points_per_pixel_hold_exactly_the_count() {
+        for p in Pattern::ALL {
+            for count in [4u32, 8, 16, 32, 64] {
+                let Some(points) = p.points_per_pixel(count) else {
+                    // Only the patterns whose structure fixes their counts refuse.
+                    let square = count.isqrt().pow(2) == count;
+                    let fixed = matches!(p, Pattern::Rgss if !square)
+                        || matches!(p, Pattern::Checker | Pattern::Quincunx | Pattern::Flipquad if square)
+                        || p == Pattern::Fliptri;
+                    assert!(fixed, "{p} refuses {count}");
+                    continue;
+                };
+                assert_eq!(points.len(), count as usize, "{p} at {count}");
+                for q in &points {
+                    assert!(
+                        (0.0..1.0).contains(&q[0]) && (0.0..1.0).contains(&q[1]),
+                        "{p}: {q:?}"
+                    );
+                }
+                let mut sorted = points.clone();
+                sorted.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+                sorted.dedup();
+                assert_eq!(
+                    sorted.len(),
+                    points.len(),
+                    "{p} at {count}: repeated samples"
+                );
+                // Stratified constructions: one sample in each of their cells.
+                let cols = 1u32 << count.ilog2().div_ceil(2);
+                if matches!(p, Pattern::Grid | Pattern::Stratified | Pattern::Jittered) {
+                    assert!(
+                        cells(&points, cols, count / cols).iter().all(|&c| c == 1),
+                        "{p} at {count}"
+                    );
+                }
+                if p == Pattern::Rooks {
+                    assert!(
+                        cells(&points, count, 1).iter().all(|&c| c == 1),
+                        "rooks columns"
+                    );
+                    assert!(
+                        cells(&points, 1, count).iter().all(|&c| c == 1),
+                        "rooks rows"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn square_counts_are_the_patterns_own_points() {
+        for p in [
+            Pattern::Grid,
+            Pattern::Rooks,
+            Pattern::Halton,
+            Pattern::Poisson,
+            Pattern::Rgss,
+        ] {
+            for n in [2, 4, 8] {
+                assert_eq!(p.points_per_pixel(n * n), Some(p.points(n)), "{p} at {n}²");
+            }
+        }
     }
 }

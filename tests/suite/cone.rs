@@ -458,6 +458,16 @@ fn star(cx: f64, cy: f64, r: f64, points: usize, skip: usize) -> Vec<DVec2> {
         .collect()
 }
 
+/// A regular polygon of `n` vertices (clockwise on screen).
+fn ring(cx: f64, cy: f64, r: f64, n: usize) -> Vec<DVec2> {
+    (0..n)
+        .map(|k| {
+            let a = 2.0 * PI * k as f64 / n as f64 + 0.05;
+            DVec2::new(cx + r * a.cos(), cy + r * a.sin())
+        })
+        .collect()
+}
+
 fn general_cases() -> Vec<(&'static str, Vec<Vec<DVec2>>)> {
     let sq = |x: f64, y: f64, s: f64| {
         vec![
@@ -497,6 +507,40 @@ fn general_cases() -> Vec<(&'static str, Vec<Vec<DVec2>>)> {
         ),
         // Many edges through few pixels: a 40-point star with a tiny core.
         ("spiky", vec![star(16.05, 15.95, 11.0, 41, 20)]),
+        // A square and the same square reversed (winding 0 everywhere), beside two squares
+        // sharing an edge and a triangle sharing two edges with them (collinear pieces of
+        // opposite and equal directions).
+        (
+            "retraced and shared",
+            vec![
+                sq(3.25, 3.75, 10.0),
+                sq(3.25, 3.75, 10.0).into_iter().rev().collect(),
+                sq(16.25, 4.75, 6.0),
+                sq(22.25, 4.75, 6.0),
+                vec![
+                    DVec2::new(16.25, 10.75),
+                    DVec2::new(22.25, 10.75),
+                    DVec2::new(22.25, 16.75),
+                ],
+            ],
+        ),
+        // Finely flattened nested rings of one orientation, 0.35 px apart (windings up to 3,
+        // some twenty segments within a pixel's reach), and a thin comb.
+        (
+            "fine rings",
+            vec![
+                ring(11.3, 20.7, 0.6, 90),
+                ring(11.3, 20.7, 0.95, 90),
+                ring(11.3, 20.7, 1.3, 90),
+                (0..24)
+                    .flat_map(|k| {
+                        let x = 18.1 + 0.45 * k as f64;
+                        let y = if k % 2 == 0 { 19.2 } else { 28.9 };
+                        [DVec2::new(x, y), DVec2::new(x + 0.2, y)]
+                    })
+                    .collect(),
+            ],
+        ),
     ]
 }
 

@@ -155,9 +155,56 @@ impl EdgeTable {
         h.copysign(phi)
     }
 
+    /// `H` at the point `t` along the line (px, measured from the foot of the
+    /// perpendicular in the direction of increasing angle): `beyond(d, atan2(t, d))`, the
+    /// grid index `v = t / √(R² − d²)` read without trigonometry.
+    #[inline]
+    pub fn beyond_along(&self, d: f64, t: f64) -> f64 {
+        let delta = d / self.radius;
+        if delta >= 1.0 {
+            return 0.0;
+        }
+        let half = self.radius * (1.0 - delta * delta).sqrt();
+        let a = t.abs().min(half);
+        let v = a / half;
+        let h = if delta < SPLIT {
+            atan2_pos(a, d) * self.per_radian - self.near.at(v, delta)
+        } else {
+            self.far.at(v, delta)
+        };
+        h.copysign(t)
+    }
+
     /// Size in bytes (both halves).
     pub fn bytes(&self) -> usize {
         self.near.bytes() + self.far.bytes()
+    }
+}
+
+/// `atan2(y, x)` for `y, x ≥ 0` (not both 0), error below 2e-8 rad: the range is folded
+/// to `|z| ≤ tan(π/8)` by `atan z = π/4 + atan((z − 1)/(z + 1))` and the Taylor series is
+/// cut after `z¹⁵/15` (alternating: the error is below `tan(π/8)¹⁷/17 = 1.9e-8`).
+#[inline]
+pub fn atan2_pos(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    let (lo, hi, flip) = if y <= x { (y, x, false) } else { (x, y, true) };
+    let z = lo / hi;
+    let (z, base) = if z > 0.414_213_562_373_095_1 {
+        ((z - 1.0) / (z + 1.0), FRAC_PI_4)
+    } else {
+        (z, 0.0)
+    };
+    let z2 = z * z;
+    // z − z³/3 + z⁵/5 − … − z¹⁵/15, by Horner in z².
+    let mut p = -1.0 / 15.0;
+    for k in [13.0, 11.0, 9.0, 7.0, 5.0, 3.0] {
+        p = p * z2 + if k % 4.0 == 1.0 { 1.0 / k } else { -1.0 / k };
+    }
+    let a = base + z * (1.0 + z2 * p);
+    if flip {
+        FRAC_PI_2 - a
+    } else {
+        a
     }
 }
 
@@ -415,6 +462,21 @@ mod tests {
             eprintln!("{filter:?}: edge table max error {worst:.2e}");
             assert!(worst < 2.5e-5, "{filter:?}: edge table error {worst}");
         }
+    }
+
+    #[test]
+    fn atan2_pos_within_its_bound() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=2000 {
+            let phi = std::f64::consts::FRAC_PI_2 * i as f64 / 2000.0;
+            for r in [1e-9, 0.3, 1.0, 7.0] {
+                let (y, x) = (r * phi.sin(), r * phi.cos());
+                worst = worst.max((atan2_pos(y, x) - y.atan2(x)).abs());
+            }
+        }
+        assert!(worst < 2e-8, "atan2_pos error {worst}");
+        assert_eq!(atan2_pos(0.0, 1.0), 0.0);
+        assert!((atan2_pos(1.0, 0.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
     }
 
     #[test]

@@ -13,6 +13,7 @@
 //! (usually one to three), and one sort of the row's crossings.
 
 use super::edge::{EdgeTable, PixelSweep, NUDGE};
+use super::pieces::Pieces;
 use crate::coverage::{Cell, Coverage, Span};
 use crate::engine::FillRegion;
 use crate::geometry::{x_at, FillRule, Line};
@@ -27,6 +28,7 @@ pub struct PathFill {
     pairs: Vec<(u32, u32)>,
     touched: Vec<u32>,
     sweep: PixelSweep,
+    pieces: Pieces,
     sides: PixelSweep,
 }
 
@@ -158,28 +160,50 @@ impl PathFill {
         // Touched pixels.
         self.touched.clear();
         let (mut k, mut w0, mut seen) = (0, 0, 0);
+        let (w, h) = (width as f64, height as f64);
+        let inner_row = yc - r >= 0.0 && yc + r <= h;
         while k < self.pairs.len() {
             let col = self.pairs[k].0;
             let c = DVec2::new(col as f64 + 0.5, yc) + NUDGE;
-            self.sweep.clear();
+            let start = k;
             while k < self.pairs.len() && self.pairs[k].0 == col {
-                let l = &lines[self.pairs[k].1 as usize];
-                self.sweep.add(l.p0 - c, l.p1 - c, r, false);
                 k += 1;
-            }
-            if self.sweep.is_empty() {
-                continue;
             }
             // Winding at the evaluation point: the crossings to its left.
             while seen < self.crossings.len() && self.crossings[seen].0 < c.x {
                 w0 += self.crossings[seen].1;
                 seen += 1;
             }
-            add_sides(&mut self.sweep, c, r, width, height);
-            let mut v = self.sweep.integral(table, w0, Some(rule));
-            if self.sweep.has_side() {
-                v /= canvas_mass(&mut self.sides, table, c, width, height);
-            }
+            let segments = self.pairs[start..k]
+                .iter()
+                .map(|&(_, i)| &lines[i as usize]);
+            let v = if inner_row && c.x - r >= 0.0 && c.x + r <= w {
+                // The disc on the canvas: the boundary pieces' sum.
+                self.pieces.clear();
+                for l in segments {
+                    self.pieces.add(l.p0 - c, l.p1 - c, r);
+                }
+                if self.pieces.is_empty() {
+                    continue;
+                }
+                self.pieces.integral(table, w0, rule)
+            } else {
+                // At the canvas border: the angular sweep with the canvas sides.
+                self.sweep.clear();
+                for l in segments {
+                    self.sweep.add(l.p0 - c, l.p1 - c, r, false);
+                }
+                if self.sweep.is_empty() {
+                    continue;
+                }
+                add_sides(&mut self.sweep, c, r, width, height);
+                let v = self.sweep.integral(table, w0, Some(rule));
+                if self.sweep.has_side() {
+                    v / canvas_mass(&mut self.sides, table, c, width, height)
+                } else {
+                    v
+                }
+            };
             out.cells.push(Cell {
                 x: col,
                 y,

@@ -64,6 +64,7 @@ mod edge;
 mod fill;
 pub mod filter;
 mod line;
+mod pieces;
 mod rays;
 mod table;
 

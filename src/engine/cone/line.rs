@@ -39,14 +39,17 @@ const NP: usize = 2048;
 /// Grid size of the corner table in each direction: 128 × 128 `f32` = 64 KiB.
 const NC: usize = 128;
 
-/// `∫₀^v (1 − √(a² + s²)) ds = v − (v√(a² + v²) + a² asinh(v/|a|)) / 2`.
+/// `∫₀^v (1 − √(a² + s²)) ds = v − (v√(a² + v²) + a² asinh(v/|a|)) / 2`, with
+/// `asinh(v/|a|) = ± ln((|v| + √(a² + v²)) / |a|)` (odd in `v`; the form without
+/// cancellation for either sign).
+#[inline]
 fn cone_chord_primitive(a: f64, v: f64) -> f64 {
     let a = a.abs();
     let root = (a * a + v * v).sqrt();
     let log = if a == 0.0 {
         0.0
     } else {
-        a * a * (v / a).asinh()
+        a * a * ((v.abs() + root) / a).ln().copysign(v)
     };
     v - 0.5 * (v * root + log)
 }
@@ -208,6 +211,14 @@ impl LineTables {
         }
         let c = |x: f64, y: f64| self.corner.at(x.clamp(-1.0, 1.0), y.clamp(-1.0, 1.0));
         c(x0, y0) - c(x1, y0) - c(x0, y1) + c(x1, y1)
+    }
+
+    /// The cone's mass on the canvas `[0, w] × [0, h]` around the centre `c` (the
+    /// denominator at the border): the rectangle, from the half-plane table along a side
+    /// and the corner table near a corner.
+    #[inline]
+    pub fn canvas_mass(&self, c: DVec2, w: f64, h: f64) -> f64 {
+        self.rect(-c.x, w - c.x, -c.y, h - c.y)
     }
 
     /// Sizes in bytes of the half-plane and corner tables.
@@ -379,7 +390,7 @@ impl Band {
                     let num = rays::integrate(Radial::Cone, breaks, |d| {
                         [meet(self.ray(c, d), rays::canvas_ray(c, d, w, h)), EMPTY]
                     });
-                    num / rays::canvas_mass(Radial::Cone, c, w, h, breaks)
+                    num / tables.canvas_mass(c, w, h)
                 } else {
                     let v = c - self.o;
                     let (s, tt) = (v.dot(self.u), v.dot(self.n));

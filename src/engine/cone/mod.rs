@@ -289,7 +289,7 @@ impl ConeEngine {
                         let k = rays::canvas_ray(c, d, w, h);
                         [rays::meet(i0, k), rays::meet(i1, k)]
                     });
-                    num / rays::canvas_mass(Radial::Cone, c, w, h, b)
+                    num / t.line.canvas_mass(c, w, h)
                 } else {
                     let o = t.disc.disc(c, q, outer, &mut self.breaks);
                     let i = if inner > 0.0 {

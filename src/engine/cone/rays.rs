@@ -172,13 +172,6 @@ pub fn canvas_breaks(c: DVec2, w: f64, h: f64, big: f64, out: &mut Vec<f64>) {
     }
 }
 
-/// `∫ f` over the canvas `[0, w] × [0, h]` around `c` (the denominator at the border).
-pub fn canvas_mass(filter: Radial, c: DVec2, w: f64, h: f64, breaks: &mut Vec<f64>) -> f64 {
-    breaks.clear();
-    canvas_breaks(c, w, h, filter.radius(), breaks);
-    integrate(filter, breaks, |d| [canvas_ray(c, d, w, h), EMPTY])
-}
-
 /// The ray interval inside the canvas `[0, w] × [0, h]`.
 #[inline]
 pub fn canvas_ray(c: DVec2, d: DVec2, w: f64, h: f64) -> Interval {

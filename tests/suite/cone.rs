@@ -541,6 +541,18 @@ fn general_cases() -> Vec<(&'static str, Vec<Vec<DVec2>>)> {
                     .collect(),
             ],
         ),
+        // One contour spiralling three turns around a pixel centre within its reach, closed
+        // by a straight line back across the turns (a chain that turns more than once).
+        (
+            "spiral",
+            vec![(0..=216)
+                .map(|k| {
+                    let a = 2.0 * PI * k as f64 / 72.0 + 0.3;
+                    let r = 0.15 + 0.25 * k as f64 / 72.0;
+                    DVec2::new(25.5 + 0.013 + r * a.cos(), 24.5 + 0.007 + r * a.sin())
+                })
+                .collect()],
+        ),
     ]
 }
 

@@ -34,9 +34,10 @@
 //! no sorting of angles and no trigonometry but one `atan2` per piece end on the near half
 //! of the table. The error is the table's interpolation, summed over the pieces.
 
-use super::edge::EdgeTable;
+use super::edge::{atan2_pos, EdgeTable};
 use crate::geometry::FillRule;
 use glam::DVec2;
+use std::f64::consts::{PI, TAU};
 
 /// Distances below this (px, relative to a segment's length) count as "on the line".
 const ON: f64 = 1e-12;
@@ -58,6 +59,9 @@ struct Seg {
     step: i32,
     /// Whether the origin lies left of `a → b` (`orient(a, b, 0) > 0`).
     left0: bool,
+    /// The segment as given (before clipping), oriented.
+    p0: DVec2,
+    p1: DVec2,
 }
 
 /// Scratch for the evaluation of one pixel (see the module documentation).
@@ -129,6 +133,8 @@ impl Pieces {
             a,
             b,
             left0: orient(a, b, DVec2::ZERO) > 0.0,
+            p0,
+            p1,
             n,
             d,
             along,
@@ -150,6 +156,18 @@ impl Pieces {
             let delta = inside(w0 + s.step) - inside(w0);
             return value
                 + delta as f64 * (table.beyond_along(s.d, s.tb) - table.beyond_along(s.d, s.ta));
+        }
+        if one_turning_chain(segs) {
+            // No ray meets two segments: every piece is the whole segment, with w₀ before it.
+            let delta = inside(w0 + segs[0].step) - inside(w0);
+            if delta != 0 {
+                let h: f64 = segs
+                    .iter()
+                    .map(|s| table.beyond_along(s.d, s.tb) - table.beyond_along(s.d, s.ta))
+                    .sum();
+                value += delta as f64 * h;
+            }
+            return value;
         }
         self.cuts.clear();
         for i in 0..segs.len() {
@@ -189,6 +207,36 @@ impl Pieces {
         }
         value
     }
+}
+
+/// Whether the segments form one chain (in cyclic order, each ending where the next starts,
+/// but for one gap) that turns one way around the origin by at most a full turn: then
+/// every direction from the origin meets at most one of them, so no two cross and the
+/// winding before each is `w₀`. The turn is summed over the segments as given (before
+/// clipping), which bounds the clipped one.
+fn one_turning_chain(segs: &[Seg]) -> bool {
+    let k = segs.len();
+    let mut gaps = 0;
+    let mut turn = 0.0;
+    for (i, s) in segs.iter().enumerate() {
+        if s.step != segs[0].step {
+            return false;
+        }
+        if segs[(i + 1) % k].p0 != s.p1 {
+            gaps += 1;
+            if gaps > 1 {
+                return false;
+            }
+        }
+        // The angle the segment subtends at the origin, in [0, π].
+        let (c, d) = (s.p0.perp_dot(s.p1).abs(), s.p0.dot(s.p1));
+        turn += if d >= 0.0 {
+            atan2_pos(c, d)
+        } else {
+            PI - atan2_pos(c, -d)
+        };
+    }
+    turn <= TAU + 1e-9
 }
 
 /// The cuts of segments `i` and `j` by each other: a proper crossing, or an end of one
@@ -232,12 +280,10 @@ fn cut_pair(segs: &[Seg], i: usize, j: usize, cuts: &mut Vec<(u32, f64)>) {
 fn crossings_to(segs: &[Seg], i: usize, m: DVec2) -> i32 {
     let mut w = 0;
     for (j, q) in segs.iter().enumerate() {
-        if j == i {
-            continue;
-        }
         let om = orient(q.a, q.b, m);
         if om.abs() <= ON * (q.tb - q.ta) {
-            // m on q's line: counted when q overlaps m and comes first.
+            // m on q's line (q itself, or collinear with it): counted when q overlaps m and
+            // comes first.
             let t = m.dot(q.along);
             if j < i && t > q.ta && t < q.tb {
                 w += q.step;
@@ -245,13 +291,11 @@ fn crossings_to(segs: &[Seg], i: usize, m: DVec2) -> i32 {
             continue;
         }
         // The origin and m on opposite sides of q's line, and q's ends on opposite sides of
-        // the line 0 → m (half-open at a vertex on it).
-        if q.left0 == (om > 0.0) {
-            continue;
-        }
-        if (m.perp_dot(q.a) > 0.0) != (m.perp_dot(q.b) > 0.0) {
-            w += q.step;
-        }
+        // the line 0 → m (half-open at a vertex on it); without branches, as the outcome
+        // is a coin toss.
+        let apart = q.left0 != (om > 0.0);
+        let across = (m.perp_dot(q.a) > 0.0) != (m.perp_dot(q.b) > 0.0);
+        w += q.step * (apart & across & (j != i)) as i32;
     }
     w
 }

@@ -687,6 +687,38 @@ fn far_offsets_tiny_and_huge_radii_zero_length_lines() {
         let v = got[(y * w + 7) as usize];
         assert!((v - want).abs() < 1e-4, "far line row {y}: {v} vs {want}");
     }
+    // The same band 1 px wide as a polygon through the general route (clipped to the
+    // canvas by the pipeline, then boundary pieces in local coordinates).
+    let band_1e7 = vec![vec![
+        DVec2::new(-1e7, 11.3),
+        DVec2::new(1e7, 11.3),
+        DVec2::new(1e7, 12.3),
+        DVec2::new(-1e7, 12.3),
+    ]];
+    let mut cone = ConeEngine::new();
+    let got = general(&mut cone, &band_1e7, FillRule::NonZero, w, h);
+    for y in 9..15u32 {
+        let t = (y as f64 + 0.5 - 11.8).abs();
+        let want = cone_e(t - 0.5) - cone_e(t + 0.5);
+        let v = got[(y * w + 7) as usize];
+        assert!((v - want).abs() < 1e-4, "far band row {y}: {v} vs {want}");
+    }
+    // A speck 0.02 px square through the general route, against the polar truth.
+    let speck = vec![vec![
+        DVec2::new(9.31, 8.77),
+        DVec2::new(9.33, 8.77),
+        DVec2::new(9.33, 8.79),
+        DVec2::new(9.31, 8.79),
+    ]];
+    let got = general(&mut cone, &speck, FillRule::NonZero, w, h);
+    let (e, _) = worst(
+        &got,
+        &Shape::Polygons(speck, FillRule::NonZero),
+        F::Cone,
+        w,
+        1,
+    );
+    assert!(e < 1e-6, "speck: {e}");
     // Tiny radius: a disc of 0.01 px.
     let q = DVec2::new(11.3, 12.6);
     let got = primitive(

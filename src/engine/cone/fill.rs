@@ -9,8 +9,14 @@
 //! the fill rule at its centre holds or fails over the whole support: its value is 1 or 0,
 //! read from the winding of the row's crossings and written as spans.
 //!
-//! Cost per row: the active segments, the touched pixels times the segments near each
-//! (usually one to three), and one sort of the row's crossings.
+//! A touched pixel whose filter lies on the canvas sums the fill rule's boundary pieces
+//! ([`super::pieces`]); one whose filter reaches past the border is swept in angle with the
+//! canvas sides ([`super::edge`]) and divided by the filter's mass on the canvas.
+//!
+//! Cost per row: the active segments, the touched pixels times the work of the `k`
+//! segments near each (`O(k)` for one chain turning one way around the pixel, `O(k²)` cheap
+//! side tests otherwise), and one sort of the row's crossings and of the (column, segment)
+//! pairs.
 
 use super::edge::{EdgeTable, PixelSweep, NUDGE};
 use super::pieces::Pieces;

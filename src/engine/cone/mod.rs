@@ -9,7 +9,7 @@
 //!   stroked rings from a table in distance from the circle and radius whose large-radius
 //!   limit is the half-plane ([`disc`]); round caps add the closed-form chords of the cone
 //!   over each outer half-disc, integrated once along the line; axis-aligned rectangles from the corner table. Every
-//!   other path goes through the edge table ([`edge`], [`fill`]).
+//!   other path goes through the edge table ([`edge`], [`fill`], [`pieces`]).
 //! - **`cone:gaussianS`**: the radial Gaussian of standard deviation `S` px truncated at
 //!   radius `4S` ([`filter`]), through the same edge table machinery for every path (it
 //!   claims no primitives): the edge table is built per filter from its radial mass, which
@@ -28,7 +28,8 @@
 //! - Edge table `H` (two 128 × 64 f32 halves, 64 KiB): max error 6.4e-6 for the cone,
 //!   1.6e-5 for the Gaussian σ = 0.5, against quadrature of its definition
 //!   [`edge::tests::edge_table_max_error_against_quadrature`]; a pixel sums two lookups per
-//!   edge within its reach and angular interval.
+//!   boundary piece within its reach (the angle `atan2` by a series, error < 2e-8 rad,
+//!   [`edge::tests::atan2_pos_within_its_bound`]).
 //! - Line tables: half-plane `P` (2048 f32, 8 KiB) 1.7e-7; corner table (128 × 128 f32,
 //!   64 KiB) 7.3e-5 [`line::tests::line_tables_error_and_size`].
 //! - Disc table (256 × 64 f32, 64 KiB, radii ≥ 1 px): 6.3e-5 for radii 1–1e6 px
@@ -36,13 +37,14 @@
 //!   border are integrated directly (polar quadrature), round caps by closed-form chords.
 //! - Whole pixels against an independent polar integration with exact ray–shape
 //!   intersections (`tests/suite/cone.rs`), bound 1e-3, measured: lines (100 angles, widths
-//!   0.1–20 px, all caps, ends) 8.0e-5; discs and rings (radii 0.3–500 px) 4.0e-5; stars and
-//!   self-overlapping paths under both rules 2.5e-5; the same paths with the Gaussian 5.9e-5.
+//!   0.1–20 px, all caps, ends) 8.0e-5; discs and rings (radii 0.3–500 px) 4.0e-5; stars,
+//!   self-overlapping, retraced, shared-edge, finely flattened nested and spiralling paths
+//!   under both rules 4.9e-5; the first four paths with the Gaussian 5.9e-5.
 //!
-//! Speed (a generated plot of 5,000 lines of widths 0.25–4 px with every cap and 1,000 discs
-//! and rings, 1024 px, whole `render` including the file write, 2 shared cores): `cone`
-//! 0.26–0.35 s, `supersample:16:cone` 0.84–1.04 s, `exact` 0.15 s, tiny-skia 0.22–0.28 s;
-//! the cone's tables take 0.05 s to build once per process.
+//! Speed: `cargo bench --bench line_art` (the line-art fixture at 1024 px, `cone`,
+//! `supersample:16:cone`, `exact` and tiny-skia in one run) and `docs/cone-report.md`
+//! (errors against `supersample:128:cone` and times, line art and tiger). The cone's
+//! tables take 0.05 s to build once per process.
 //!
 //! The tables of the cone are built once per process and shared (a [`OnceLock`]); Gaussian
 //! edge tables once per σ.

@@ -30,7 +30,10 @@
 //! are counted in `w_near` when their index is smaller, so that the pieces of a collinear
 //! group add up to the jump of the whole group.
 //!
-//! Cost: `k` segments near the pixel, `k²/2` pair tests and `k` crossing tests per piece;
+//! Cost: one pass over the `k` segments near the pixel when they form one chain turning
+//! one way around it by at most a full turn (then no ray meets two of them and the sum
+//! needs no cuts, the common case along a single edge); otherwise `k²/2` pair tests and
+//! `k` crossing tests per piece;
 //! no sorting of angles and no trigonometry but one `atan2` per piece end on the near half
 //! of the table. The error is the table's interpolation, summed over the pieces.
 

@@ -458,6 +458,16 @@ fn star(cx: f64, cy: f64, r: f64, points: usize, skip: usize) -> Vec<DVec2> {
         .collect()
 }
 
+/// A regular polygon of `n` vertices (clockwise on screen).
+fn ring(cx: f64, cy: f64, r: f64, n: usize) -> Vec<DVec2> {
+    (0..n)
+        .map(|k| {
+            let a = 2.0 * PI * k as f64 / n as f64 + 0.05;
+            DVec2::new(cx + r * a.cos(), cy + r * a.sin())
+        })
+        .collect()
+}
+
 fn general_cases() -> Vec<(&'static str, Vec<Vec<DVec2>>)> {
     let sq = |x: f64, y: f64, s: f64| {
         vec![
@@ -497,6 +507,52 @@ fn general_cases() -> Vec<(&'static str, Vec<Vec<DVec2>>)> {
         ),
         // Many edges through few pixels: a 40-point star with a tiny core.
         ("spiky", vec![star(16.05, 15.95, 11.0, 41, 20)]),
+        // A square and the same square reversed (winding 0 everywhere), beside two squares
+        // sharing an edge and a triangle sharing two edges with them (collinear pieces of
+        // opposite and equal directions).
+        (
+            "retraced and shared",
+            vec![
+                sq(3.25, 3.75, 10.0),
+                sq(3.25, 3.75, 10.0).into_iter().rev().collect(),
+                sq(16.25, 4.75, 6.0),
+                sq(22.25, 4.75, 6.0),
+                vec![
+                    DVec2::new(16.25, 10.75),
+                    DVec2::new(22.25, 10.75),
+                    DVec2::new(22.25, 16.75),
+                ],
+            ],
+        ),
+        // Finely flattened nested rings of one orientation, 0.35 px apart (windings up to 3,
+        // some twenty segments within a pixel's reach), and a thin comb.
+        (
+            "fine rings",
+            vec![
+                ring(11.3, 20.7, 0.6, 90),
+                ring(11.3, 20.7, 0.95, 90),
+                ring(11.3, 20.7, 1.3, 90),
+                (0..24)
+                    .flat_map(|k| {
+                        let x = 18.1 + 0.45 * k as f64;
+                        let y = if k % 2 == 0 { 19.2 } else { 28.9 };
+                        [DVec2::new(x, y), DVec2::new(x + 0.2, y)]
+                    })
+                    .collect(),
+            ],
+        ),
+        // One contour spiralling three turns around a pixel centre within its reach, closed
+        // by a straight line back across the turns (a chain that turns more than once).
+        (
+            "spiral",
+            vec![(0..=216)
+                .map(|k| {
+                    let a = 2.0 * PI * k as f64 / 72.0 + 0.3;
+                    let r = 0.15 + 0.25 * k as f64 / 72.0;
+                    DVec2::new(25.5 + 0.013 + r * a.cos(), 24.5 + 0.007 + r * a.sin())
+                })
+                .collect()],
+        ),
     ]
 }
 
@@ -631,6 +687,38 @@ fn far_offsets_tiny_and_huge_radii_zero_length_lines() {
         let v = got[(y * w + 7) as usize];
         assert!((v - want).abs() < 1e-4, "far line row {y}: {v} vs {want}");
     }
+    // The same band 1 px wide as a polygon through the general route (clipped to the
+    // canvas by the pipeline, then boundary pieces in local coordinates).
+    let band_1e7 = vec![vec![
+        DVec2::new(-1e7, 11.3),
+        DVec2::new(1e7, 11.3),
+        DVec2::new(1e7, 12.3),
+        DVec2::new(-1e7, 12.3),
+    ]];
+    let mut cone = ConeEngine::new();
+    let got = general(&mut cone, &band_1e7, FillRule::NonZero, w, h);
+    for y in 9..15u32 {
+        let t = (y as f64 + 0.5 - 11.8).abs();
+        let want = cone_e(t - 0.5) - cone_e(t + 0.5);
+        let v = got[(y * w + 7) as usize];
+        assert!((v - want).abs() < 1e-4, "far band row {y}: {v} vs {want}");
+    }
+    // A speck 0.02 px square through the general route, against the polar truth.
+    let speck = vec![vec![
+        DVec2::new(9.31, 8.77),
+        DVec2::new(9.33, 8.77),
+        DVec2::new(9.33, 8.79),
+        DVec2::new(9.31, 8.79),
+    ]];
+    let got = general(&mut cone, &speck, FillRule::NonZero, w, h);
+    let (e, _) = worst(
+        &got,
+        &Shape::Polygons(speck, FillRule::NonZero),
+        F::Cone,
+        w,
+        1,
+    );
+    assert!(e < 1e-6, "speck: {e}");
     // Tiny radius: a disc of 0.01 px.
     let q = DVec2::new(11.3, 12.6);
     let got = primitive(

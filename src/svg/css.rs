@@ -45,6 +45,10 @@ const PROPERTIES: &[&str] = &[
     "marker-start",
     "marker-mid",
     "marker-end",
+    "transform",
+    "transform-origin",
+    "overflow",
+    "shape-rendering",
 ];
 
 /// Remove `/* … */` comments.

@@ -197,7 +197,7 @@ pub(crate) fn plan(
 
 /// The largest factor by which the 2×2 part of `t` stretches a length (its largest singular
 /// value).
-fn largest_scale(t: DAffine2) -> f64 {
+pub(crate) fn largest_scale(t: DAffine2) -> f64 {
     let (a, b) = (t.matrix2.x_axis, t.matrix2.y_axis);
     let s = 0.5 * (a.length_squared() + b.length_squared());
     let d = 0.5 * (a.length_squared() - b.length_squared());

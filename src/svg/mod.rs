@@ -24,7 +24,7 @@ use glam::{DAffine2, DVec2};
 use roxmltree::Node as XNode;
 use style::Computed;
 use tree::{Ctx, Frame, Reader};
-use units::{parse_aspect, parse_transform, parse_view_box, view_box_transform, Axis, Units};
+use units::{parse_aspect, parse_view_box, view_box_transform, Axis, Length, Units};
 
 pub(crate) const SVG_NS: &str = "http://www.w3.org/2000/svg";
 pub(crate) const XLINK_NS: &str = "http://www.w3.org/1999/xlink";
@@ -257,10 +257,15 @@ fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Docum
         font_size: 16.0,
     };
     let style = r.style(root, &initial, &units)?;
-    let mut t = match root.attribute("transform") {
-        Some(v) => parse_transform(v)?,
-        None => DAffine2::IDENTITY,
+    // The root's transform turns about the centre of its viewport unless told otherwise
+    // (CSS's initial `transform-origin`, which resvg applies to the root only), and wraps
+    // the viewBox mapping.
+    let centre = Some((Length::percent(50.0), Length::percent(50.0)));
+    let viewport = Units {
+        viewport: DVec2::new(w, h),
+        ..units
     };
+    let mut t = style.placed_transform(&viewport, centre);
     if let Some(vb) = vb {
         let par = parse_aspect(root.attribute("preserveAspectRatio"));
         t *= view_box_transform(vb, par, 0.0, 0.0, w, h);
@@ -272,7 +277,8 @@ fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Docum
     }
     let mut scene = Scene::new(w, h);
     r.canvas = DVec2::new(w, h);
-    if style.display_none || style.opacity <= 0.0 {
+    // A root that fails its conditions draws nothing on a canvas of its size (as resvg).
+    if style.display_none || style.opacity <= 0.0 || !Reader::conditions(root) {
         return Ok(r.finish(scene));
     }
     for e in &style.effects {
@@ -296,6 +302,7 @@ fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Docum
         owner: root.id(),
         use_size: None,
         layers: 0,
+        clip: None,
     })?;
     scene.root.children = layer(opacity, children);
     Ok(r.finish(scene))

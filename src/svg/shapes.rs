@@ -168,8 +168,11 @@ pub(crate) fn items(
     if transform.matrix2.determinant() == 0.0 || !s.visible {
         return Ok(Vec::new());
     }
-    if s.markers.iter().any(|m| *m) && name != "rect" && name != "circle" && name != "ellipse" {
+    if s.markers.iter().any(|m| *m) {
         report("marker");
+    }
+    if s.aliased {
+        report("shape-rendering crispEdges or optimizeSpeed (drawn antialiased)");
     }
     let fill = if name == "line" {
         None

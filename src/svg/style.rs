@@ -4,11 +4,13 @@
 use super::css::Decl;
 use super::paint::{color, parse_paint, url_id, Paint};
 use super::units::{
-    self, parse_fraction, parse_length, parse_length_list, Axis, Length, Unit, Units,
+    self, parse_fraction, parse_length, parse_length_list, parse_transform, Axis, Length, Unit,
+    Units,
 };
 use crate::budget::{bytes_of, Budget};
 use crate::scene::{Color, FillRule, LineCap, LineJoin};
 use crate::Result;
+use glam::{DAffine2, DVec2};
 use std::borrow::Cow;
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -38,7 +40,15 @@ pub(crate) struct Computed {
     pub stroke_first: bool,
     /// Whether `marker-start`, `marker-mid`, `marker-end` reference a marker element.
     pub markers: [bool; 3],
+    /// `shape-rendering` asks for aliased edges (`crispEdges` or `optimizeSpeed`).
+    pub aliased: bool,
     // Not inherited:
+    /// The `transform` property (attribute, style sheet or `style`), before its origin.
+    pub transform: DAffine2,
+    /// The `transform-origin` property, unresolved (x, y); `None` when not given.
+    pub origin: Option<(Length, Length)>,
+    /// `overflow` is `visible` or `auto` (the content of a viewport is not clipped).
+    pub overflow_visible: bool,
     pub opacity: f32,
     pub display_none: bool,
     /// Unsupported effects the element asks for (`clipPath`, `mask`, `filter`).
@@ -64,6 +74,10 @@ impl Default for Computed {
             font_size: 16.0,
             stroke_first: false,
             markers: [false; 3],
+            aliased: false,
+            transform: DAffine2::IDENTITY,
+            origin: None,
+            overflow_visible: false,
             opacity: 1.0,
             display_none: false,
             effects: Vec::new(),
@@ -202,6 +216,9 @@ pub(crate) fn compute<'t>(
         opacity: 1.0,
         display_none: false,
         effects: Vec::new(),
+        transform: DAffine2::IDENTITY,
+        origin: None,
+        overflow_visible: false,
         ..parent.clone()
     };
     // font-size first (em units depend on it), then color (currentColor depends on it).
@@ -312,6 +329,22 @@ pub(crate) fn compute<'t>(
                 _ => {}
             },
             "display" => c.display_none = value == "none",
+            "transform" => c.transform = parse_transform(value)?,
+            "transform-origin" => {
+                if let Some(o) = parse_origin(value)? {
+                    c.origin = Some(o);
+                }
+            }
+            "overflow" => c.overflow_visible = matches!(value, "visible" | "auto"),
+            "shape-rendering" => match value {
+                "crispEdges" | "optimizeSpeed" => c.aliased = true,
+                "auto" | "geometricPrecision" => c.aliased = false,
+                "inherit" => c.aliased = parent.aliased,
+                _ => {}
+            },
+            // CSS properties only (as attributes they are not presentation attributes).
+            "mix-blend-mode" if value != "normal" && !inherit => note(&mut c, "mix-blend-mode"),
+            "isolation" if value == "isolate" => note(&mut c, "isolation"),
             "paint-order" => {
                 if inherit {
                     c.stroke_first = parent.stroke_first;
@@ -331,8 +364,8 @@ pub(crate) fn compute<'t>(
                     // CSS filter functions such as blur(2px).
                     None => kind == "filter" && value != "none" && !inherit,
                 };
-                if applies && !c.effects.contains(&kind) {
-                    c.effects.push(kind);
+                if applies {
+                    note(&mut c, kind);
                 }
             }
             "marker-start" | "marker-mid" | "marker-end" | "marker" => {
@@ -355,6 +388,60 @@ pub(crate) fn compute<'t>(
         }
     }
     Ok(c)
+}
+
+/// Add an unsupported effect to the element's list, once.
+fn note(c: &mut Computed, kind: &'static str) {
+    if !c.effects.contains(&kind) {
+        c.effects.push(kind);
+    }
+}
+
+/// A `transform-origin` value (keywords, lengths, percentages; a z offset is ignored), as
+/// svgtypes reads it; `None` when invalid (ignored), an error when a number overflows.
+fn parse_origin(text: &str) -> Result<Option<(Length, Length)>> {
+    if units::has_overflow(text) {
+        return Err(units::overflow("transform-origin", text));
+    }
+    let Ok(o) = text.parse::<svgtypes::TransformOrigin>() else {
+        return Ok(None);
+    };
+    Ok(Some((length_of(o.x_offset), length_of(o.y_offset))))
+}
+
+/// An svgtypes length as this reader's.
+fn length_of(l: svgtypes::Length) -> Length {
+    use svgtypes::LengthUnit as L;
+    let unit = match l.unit {
+        L::None => Unit::None,
+        L::Em => Unit::Em,
+        L::Ex => Unit::Ex,
+        L::Px => Unit::Px,
+        L::In => Unit::In,
+        L::Cm => Unit::Cm,
+        L::Mm => Unit::Mm,
+        L::Pt => Unit::Pt,
+        L::Pc => Unit::Pc,
+        L::Percent => Unit::Percent,
+    };
+    Length { n: l.number, unit }
+}
+
+impl Computed {
+    /// The element's transform about its origin, T(o)·M·T(−o) (CSS Transforms 1, §6 and
+    /// `transform-origin`), the origin's percentages resolved against `units`' viewport;
+    /// `default` is the origin when none is given (the root `svg` takes its centre).
+    pub fn placed_transform(&self, units: &Units, default: Option<(Length, Length)>) -> DAffine2 {
+        let Some((x, y)) = self.origin.or(default) else {
+            return self.transform;
+        };
+        let u = Units {
+            font_size: self.font_size,
+            ..*units
+        };
+        let o = DVec2::new(u.resolve(x, Axis::X), u.resolve(y, Axis::Y));
+        DAffine2::from_translation(o) * self.transform * DAffine2::from_translation(-o)
+    }
 }
 
 /// A geometry attribute as a length; `None` when absent, `auto` or invalid.

@@ -1,11 +1,9 @@
 //! The tree walk: containers, viewports, `use`, `switch`, with an explicit stack.
 
 use super::css::{declarations, Sheet};
-use super::dashes::Patterns;
+use super::dashes::{largest_scale, Patterns};
 use super::style::{self, compute, Computed, StyleCache};
-use super::units::{
-    parse_aspect, parse_transform, parse_view_box, view_box_transform, Axis, Length, Units,
-};
+use super::units::{parse_aspect, parse_view_box, view_box_transform, Axis, Length, Units};
 use super::{
     is_svg, layer, shapes, Document, ANIMATION, MAX_LAYER_DEPTH, MAX_USE_ELEMENTS, RENDERABLE,
     UNSUPPORTED, XLINK_NS,
@@ -42,7 +40,31 @@ pub(super) struct Frame<'a, 'i> {
     pub use_size: Option<UseSize>,
     /// Groups with opacity on the stack, this one included.
     pub layers: usize,
+    /// The viewport a nested `svg` or `symbol` would clip its content to.
+    pub clip: Option<Clip>,
 }
+
+/// A viewport's clip rectangle (`overflow` other than `visible` or `auto`), which is not
+/// built: content reaching outside it is reported instead of drawn wrong in silence.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Clip {
+    /// Canvas space to the space the rectangle is in.
+    pub from_canvas: DAffine2,
+    pub lo: DVec2,
+    pub hi: DVec2,
+    /// The element, for the report.
+    pub kind: &'static str,
+}
+
+/// How far content may reach past a viewport before its clip is reported, in canvas pixels
+/// (the scene's own): at 1× such a sliver changes an edge pixel's coverage by at most 1/64
+/// (four 8-bit levels). Path data written to two decimals overshoots
+/// icon boxes by 0.01.
+const CLIP_SLACK: f64 = 1.0 / 64.0;
+
+/// Path points checked against viewport clips over a document, at most; past it, a clip
+/// is reported without checking (a bound on nested viewports re-checking their content).
+const MAX_CLIP_WORK: u64 = 1 << 24;
 
 enum Action<'a, 'i> {
     Skip,
@@ -71,6 +93,8 @@ pub(super) struct Reader<'a, 'i> {
     cache: HashMap<NodeId, (Units, Option<(Path, ElementKind)>)>,
     /// Elements visited inside `use` frames.
     instances: usize,
+    /// Path points checked against viewport clips (see [`MAX_CLIP_WORK`]).
+    clip_work: u64,
     patterns: Patterns<'a>,
 }
 
@@ -91,6 +115,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             uses: 0,
             cache: HashMap::new(),
             instances: 0,
+            clip_work: 0,
             patterns: Patterns::new(budget)?,
         };
         for n in doc.descendants().filter(|n| n.is_element()) {
@@ -177,6 +202,12 @@ impl<'a, 'i> Reader<'a, 'i> {
             if done.use_size.is_some() {
                 self.uses -= 1;
             }
+            if let Some(clip) = &done.clip {
+                if reaches_outside(&done.out, clip, &mut self.clip_work) {
+                    let kind = format!("overflow clip of <{}> (drawn unclipped)", clip.kind);
+                    self.report(&kind);
+                }
+            }
             let Some(parent) = stack.last_mut() else {
                 return Ok(done.out);
             };
@@ -184,17 +215,24 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
     }
 
-    /// Conditional processing: `requiredExtensions` (none supported) and `systemLanguage`
-    /// (English).
-    fn conditions(node: XNode) -> bool {
+    /// Conditional processing, as resvg does it: `requiredExtensions` (none supported),
+    /// `requiredFeatures` (each of the space-separated strings in [`FEATURES`]) and
+    /// `systemLanguage` (a comma list; `en`, or a tag whose part before the first `-` is
+    /// `en`).
+    pub fn conditions(node: XNode) -> bool {
         if node.attribute("requiredExtensions").is_some() {
             return false;
+        }
+        if let Some(features) = node.attribute("requiredFeatures") {
+            if !features.split(' ').all(|f| FEATURES.contains(&f)) {
+                return false;
+            }
         }
         match node.attribute("systemLanguage") {
             None => true,
             Some(langs) => langs.split(',').any(|l| {
-                let l = l.trim().to_ascii_lowercase();
-                l == "en" || l.starts_with("en-")
+                let l = l.trim();
+                l == "en" || l.split_once('-').is_some_and(|(prefix, _)| prefix == "en")
             }),
         }
     }
@@ -240,10 +278,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         for e in &style.effects {
             self.report(e);
         }
-        let t = match node.attribute("transform") {
-            Some(v) => parse_transform(v)?,
-            None => DAffine2::IDENTITY,
-        };
+        let t = style.placed_transform(&parent.units, None);
         let units = Units {
             font_size: style.font_size,
             ..parent.units
@@ -260,6 +295,7 @@ impl<'a, 'i> Reader<'a, 'i> {
                 owner: node.id(),
                 use_size: None,
                 layers: 0,
+                clip: None,
             })
         };
         Ok(match name {
@@ -322,6 +358,7 @@ impl<'a, 'i> Reader<'a, 'i> {
                         DVec2::new(w, h),
                     ),
                 };
+                let outer = transform;
                 let transform = transform * vt;
                 if !transform.is_finite() {
                     return Err(Error::InvalidNumber(format!(
@@ -329,7 +366,13 @@ impl<'a, 'i> Reader<'a, 'i> {
                     )));
                 }
                 let units = Units { viewport, ..units };
-                Action::Enter(frame(
+                let clip = (!style.overflow_visible).then(|| Clip {
+                    from_canvas: outer.inverse(),
+                    lo: DVec2::new(x, y),
+                    hi: DVec2::new(x + w, y + h),
+                    kind: if name == "svg" { "svg" } else { "symbol" },
+                });
+                let mut f = frame(
                     node.first_element_child(),
                     true,
                     Ctx {
@@ -337,14 +380,12 @@ impl<'a, 'i> Reader<'a, 'i> {
                         units,
                         style,
                     },
-                ))
+                );
+                f.clip = clip;
+                Action::Enter(f)
             }
             "use" => {
-                let href = node
-                    .attribute("href")
-                    .or_else(|| node.attribute((XLINK_NS, "href")))
-                    .unwrap_or("")
-                    .trim();
+                let href = href(node).unwrap_or("").trim();
                 let Some(id) = href.strip_prefix('#') else {
                     if !href.is_empty() {
                         self.report("external reference");
@@ -426,6 +467,137 @@ impl<'a, 'i> Reader<'a, 'i> {
         Ok(Action::Draw(nodes))
     }
 }
+
+/// Whether some of `nodes` (in canvas space) reaches outside `clip`'s rectangle: a path
+/// point of a fill, or of a stroke closer to the edge than the stroke's reach (half its width, times the miter limit
+/// for miter joins, √2 for square caps, stretched by the transform's largest scale), beyond
+/// the rectangle by more than [`CLIP_SLACK`] (curves by their exact extent). Past [`MAX_CLIP_WORK`]
+/// points over the document, content is taken to reach outside.
+fn reaches_outside(nodes: &[Node], clip: &Clip, work: &mut u64) -> bool {
+    if !clip.from_canvas.is_finite() {
+        return false;
+    }
+    let slack = CLIP_SLACK * clip_unit(clip);
+    let mut stack: Vec<&[Node]> = vec![nodes];
+    while let Some(list) = stack.pop() {
+        for n in list {
+            let shape = match n {
+                Node::Group(g) => {
+                    stack.push(&g.children);
+                    continue;
+                }
+                Node::Shape(s) => s,
+            };
+            *work += shape.path.elements().len() as u64;
+            if *work > MAX_CLIP_WORK {
+                return true;
+            }
+            let m = clip.from_canvas * shape.transform;
+            let reach = match &shape.style {
+                crate::scene::Style::Fill(_) => 0.0,
+                crate::scene::Style::Stroke(st) => {
+                    let join = match st.join {
+                        crate::scene::LineJoin::Miter => st.miter_limit.max(1.0),
+                        _ => 1.0,
+                    };
+                    let cap = match st.cap {
+                        crate::scene::LineCap::Square => std::f64::consts::SQRT_2,
+                        _ => 1.0,
+                    };
+                    0.5 * st.width * join.max(cap) * largest_scale(m)
+                }
+            };
+            // The pen reaches `reach` past its points: they must keep that far inside.
+            let (lo, hi) = (clip.lo + reach - slack, clip.hi - reach + slack);
+            let (b0, b1) = curve_bounds(&shape.path, m);
+            if b0.x < lo.x || b0.y < lo.y || b1.x > hi.x || b1.y > hi.y {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// The length in `clip`'s space of one canvas pixel (at most, over directions).
+fn clip_unit(clip: &Clip) -> f64 {
+    largest_scale(clip.from_canvas)
+}
+
+/// The bounding box of `path` under `m`, exact for its curves (an affine map takes a Bézier
+/// to the Bézier of the mapped control points, and kurbo finds its extrema); empty paths
+/// give an inverted box.
+fn curve_bounds(path: &crate::geometry::Path, m: DAffine2) -> (DVec2, DVec2) {
+    use crate::geometry::PathEl as E;
+    use kurbo::{CubicBez, Line, ParamCurveExtrema, Point, QuadBez};
+    let k = |p: DVec2| {
+        let q = m.transform_point2(p);
+        Point::new(q.x, q.y)
+    };
+    let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
+    let (mut start, mut current) = (Point::ZERO, Point::ZERO);
+    for el in path.elements() {
+        let b = match *el {
+            E::MoveTo(p) => {
+                (start, current) = (k(p), k(p));
+                Line::new(current, current).bounding_box()
+            }
+            E::LineTo(p) => Line::new(current, k(p)).bounding_box(),
+            E::QuadTo(c, p) => QuadBez::new(current, k(c), k(p)).bounding_box(),
+            E::CubicTo(c1, c2, p) => CubicBez::new(current, k(c1), k(c2), k(p)).bounding_box(),
+            E::Close => Line::new(current, start).bounding_box(),
+        };
+        current = match *el {
+            E::MoveTo(p) | E::LineTo(p) | E::QuadTo(_, p) | E::CubicTo(_, _, p) => k(p),
+            E::Close => start,
+        };
+        lo = lo.min(DVec2::new(b.x0, b.y0));
+        hi = hi.max(DVec2::new(b.x1, b.y1));
+    }
+    (lo, hi)
+}
+
+/// An element's reference: `href` without a namespace wins over `xlink:href` (SVG 2), in
+/// whichever order they come (roxmltree's lookup by a bare name would take the first of
+/// either).
+pub(super) fn href<'a>(node: XNode<'a, '_>) -> Option<&'a str> {
+    let plain = node
+        .attributes()
+        .find(|a| a.namespace().is_none() && a.name() == "href");
+    plain
+        .map(|a| a.value())
+        .or_else(|| node.attribute((XLINK_NS, "href")))
+}
+
+/// The SVG 1.1 feature strings `requiredFeatures` may name and still pass (those resvg
+/// accepts).
+const FEATURES: &[&str] = &[
+    "http://www.w3.org/TR/SVG11/feature#SVGDOM-static",
+    "http://www.w3.org/TR/SVG11/feature#SVG-static",
+    "http://www.w3.org/TR/SVG11/feature#CoreAttribute",
+    "http://www.w3.org/TR/SVG11/feature#Structure",
+    "http://www.w3.org/TR/SVG11/feature#BasicStructure",
+    "http://www.w3.org/TR/SVG11/feature#ContainerAttribute",
+    "http://www.w3.org/TR/SVG11/feature#ConditionalProcessing",
+    "http://www.w3.org/TR/SVG11/feature#Image",
+    "http://www.w3.org/TR/SVG11/feature#Style",
+    "http://www.w3.org/TR/SVG11/feature#Shape",
+    "http://www.w3.org/TR/SVG11/feature#Text",
+    "http://www.w3.org/TR/SVG11/feature#BasicText",
+    "http://www.w3.org/TR/SVG11/feature#PaintAttribute",
+    "http://www.w3.org/TR/SVG11/feature#BasicPaintAttribute",
+    "http://www.w3.org/TR/SVG11/feature#OpacityAttribute",
+    "http://www.w3.org/TR/SVG11/feature#GraphicsAttribute",
+    "http://www.w3.org/TR/SVG11/feature#BasicGraphicsAttribute",
+    "http://www.w3.org/TR/SVG11/feature#Marker",
+    "http://www.w3.org/TR/SVG11/feature#Gradient",
+    "http://www.w3.org/TR/SVG11/feature#Pattern",
+    "http://www.w3.org/TR/SVG11/feature#Clip",
+    "http://www.w3.org/TR/SVG11/feature#BasicClip",
+    "http://www.w3.org/TR/SVG11/feature#Mask",
+    "http://www.w3.org/TR/SVG11/feature#Filter",
+    "http://www.w3.org/TR/SVG11/feature#BasicFilter",
+    "http://www.w3.org/TR/SVG11/feature#XlinkAttribute",
+];
 
 /// Add `kind` to the unsupported kinds, once.
 fn note(unsupported: &mut Vec<String>, kind: &str) {

@@ -31,4 +31,5 @@ mod strokes;
 mod supersample;
 mod svg_fixtures;
 mod svg_input;
+mod svg_real;
 mod threads;

@@ -1,0 +1,271 @@
+//! Features real SVG files use, each against resvg (an independent parser, stroker and
+//! rasteriser) under the resvg-suite tolerance, or against a closed form; and the features
+//! this reader does not draw, which must be named in a warning (returned by the library and
+//! printed by the CLI), never drawn wrong in silence.
+//!
+//! Every comparison with resvg also checks that the feature matters: resvg's picture with
+//! the feature and without it differ, so agreement is not agreement on an unchanged picture.
+#![cfg(feature = "svg")]
+
+use crate::common;
+use crate::support::run;
+
+use prefilter::pipeline::render_with_engine;
+use prefilter::svg::Document;
+use prefilter::{ExactEngine, Image, RenderOptions};
+
+/// As the resvg suite: at most 0.5% of pixels off by more than 64/255 in some channel.
+const THRESHOLD: f32 = 64.0 / 255.0;
+const MAX_SHARE_OFF: f64 = 0.005;
+/// The share of pixels the feature must change in resvg's picture for the case to count.
+const MIN_SHARE_CHANGED: f64 = 0.01;
+
+fn ours(text: &str) -> (Document, Image) {
+    let doc = prefilter::svg::parse(text).unwrap_or_else(|e| panic!("parse: {e}\n{text}"));
+    let image = render_with_engine(
+        &doc.scene,
+        &mut ExactEngine::new(),
+        &RenderOptions::default(),
+    )
+    .unwrap();
+    (doc, image)
+}
+
+fn theirs(text: &str, doc: &Document) -> Image {
+    prefilter::reference::render_resvg(text, &doc.scene, &RenderOptions::default()).unwrap()
+}
+
+/// Our render of `text` against resvg's, and resvg's of `text` against resvg's of
+/// `without` (the same document without the feature): the first must agree, the second
+/// must not. Returns the parsed document.
+fn agrees(what: &str, text: &str, without: &str) -> Document {
+    let (doc, image) = ours(text);
+    let reference = theirs(text, &doc);
+    let share = common::share_of_pixels_off(&image.data, &reference.data, THRESHOLD);
+    assert!(
+        share <= MAX_SHARE_OFF,
+        "{what}: {:.3}% of pixels off against resvg",
+        share * 100.0
+    );
+    let (plain_doc, _) = ours(without);
+    let plain = theirs(without, &plain_doc);
+    assert_eq!(
+        plain.data.len(),
+        reference.data.len(),
+        "{what}: canvas size"
+    );
+    let changed = common::share_of_pixels_off(&plain.data, &reference.data, THRESHOLD);
+    assert!(
+        changed >= MIN_SHARE_CHANGED,
+        "{what}: the feature changes only {:.3}% of resvg's pixels",
+        changed * 100.0
+    );
+    doc
+}
+
+fn fixture(name: &str) -> String {
+    std::fs::read_to_string(common::project_fixture(name)).unwrap()
+}
+
+fn svg(body: &str) -> String {
+    format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="200" height="200">{body}</svg>"#
+    )
+}
+
+/// The CLI's stderr for `text`, after checking it rendered (exit 0).
+fn cli_stderr(test: &str, text: &str) -> String {
+    let dir = run::scratch("svg_real", test);
+    let input = dir.join("in.svg");
+    std::fs::write(&input, text).unwrap();
+    let out = run::render(&input, &dir.join("out.png"), &[]);
+    assert_eq!(out.status, Some(0), "{test}: {}", out.stderr);
+    out.stderr
+}
+
+/// `kind` is among the library's unsupported kinds for `text`, and the CLI prints it in
+/// its one warning line.
+fn warns(test: &str, text: &str, kind: &str) {
+    let (doc, _) = ours(text);
+    assert!(
+        doc.unsupported.iter().any(|k| k.contains(kind)),
+        "{test}: {kind} not reported, got {:?}",
+        doc.unsupported
+    );
+    let stderr = cli_stderr(test, text);
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("warning:"))
+        .unwrap_or_else(|| panic!("{test}: no warning printed: {stderr}"));
+    assert!(line.contains(kind), "{test}: {line}");
+}
+
+/// Nothing reported for `text`.
+fn silent(test: &str, text: &str) {
+    let (doc, _) = ours(text);
+    assert!(doc.unsupported.is_empty(), "{test}: {:?}", doc.unsupported);
+}
+
+// ---------------------------------------------------------------- transforms
+
+#[test]
+fn transform_origin_and_css_transform_as_resvg() {
+    let text = fixture("transform-origin.svg");
+    let without = text
+        .replace("transform-origin", "data-origin")
+        .replace("transform:", "data-transform:");
+    agrees("transform-origin", &text, &without);
+}
+
+#[test]
+fn root_transform_turns_about_the_viewport_centre() {
+    let text = fixture("root-transform.svg");
+    let without = text.replace("transform=\"rotate(90)\"", "");
+    agrees("root transform", &text, &without);
+}
+
+/// A style sheet's `transform` replaces the attribute (it is a presentation attribute);
+/// closed form: a 20 × 20 square moved from (0, 0) to (100, 100), none left at the origin.
+#[test]
+fn css_transform_overrides_the_attribute() {
+    let text = svg(r#"<style>rect { transform: translate(100, 100) }</style>
+        <rect width="20" height="20" transform="translate(50, 0)"/>"#);
+    let (_, image) = ours(&text);
+    assert!((image.pixel(110, 110)[3] - 1.0).abs() < 1e-6);
+    assert_eq!(image.pixel(60, 10)[3], 0.0);
+    let sum: f64 = image.data.iter().map(|p| p[3] as f64).sum();
+    assert!((sum - 400.0).abs() < 1e-6, "{sum}");
+}
+
+// ---------------------------------------------------------------- references, conditions
+
+#[test]
+fn href_wins_over_xlink_href() {
+    let text = fixture("href-precedence.svg");
+    let without = text.replace(" href=\"#a\"", "");
+    agrees("href", &text, &without);
+}
+
+#[test]
+fn root_failing_its_conditions_draws_nothing() {
+    for cond in [
+        r#"systemLanguage="fr""#,
+        r#"systemLanguage="EN""#,
+        r#"requiredExtensions="http://example.org/x""#,
+        r#"requiredFeatures="http://www.w3.org/TR/SVG11/feature#Font""#,
+    ] {
+        let text = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="100" height="60" {cond}><rect width="50" height="50"/></svg>"#
+        );
+        let (doc, image) = ours(&text);
+        assert_eq!((image.width, image.height), (100, 60), "{cond}");
+        assert!(image.data.iter().all(|p| p[3] == 0.0), "{cond}: drew");
+        let reference = theirs(&text, &doc);
+        assert!(
+            reference.data.iter().all(|p| p[3] == 0.0),
+            "{cond}: resvg drew"
+        );
+    }
+    // And a root that passes draws (en-US has the prefix en).
+    let text = r#"<svg xmlns="http://www.w3.org/2000/svg" width="100" height="60" systemLanguage="de, en-US"><rect width="50" height="50"/></svg>"#;
+    let (_, image) = ours(text);
+    let sum: f64 = image.data.iter().map(|p| p[3] as f64).sum();
+    assert!((sum - 2500.0).abs() < 1e-6, "{sum}");
+}
+
+// ---------------------------------------------------------------- what is not drawn
+
+#[test]
+fn markers_on_every_shape_warn() {
+    let marker = r#"<marker id="m" markerWidth="10" markerHeight="10" refX="5" refY="5"><circle cx="5" cy="5" r="5" fill="red"/></marker>"#;
+    for shape in [
+        r#"<rect x="20" y="20" width="50" height="50""#,
+        r#"<circle cx="50" cy="50" r="30""#,
+        r#"<ellipse cx="50" cy="50" rx="30" ry="20""#,
+        r#"<line x1="10" y1="10" x2="90" y2="90" stroke="black""#,
+        r#"<polyline points="10 10 90 10 90 90" stroke="black" fill="none""#,
+        r#"<polygon points="10 10 90 10 90 90""#,
+    ] {
+        let text = svg(&format!(
+            r#"<defs>{marker}</defs>{shape} marker-start="url(#m)"/>"#
+        ));
+        let (doc, _) = ours(&text);
+        assert!(
+            doc.unsupported.iter().any(|k| k == "marker"),
+            "{shape}: {:?}",
+            doc.unsupported
+        );
+    }
+    let text = svg(&format!(
+        r#"<defs>{marker}</defs><rect x="20" y="20" width="50" height="50" marker-end="url(#m)"/>"#
+    ));
+    warns("markers", &text, "marker");
+}
+
+#[test]
+fn blend_modes_and_isolation_in_css_warn() {
+    let text = svg(r#"<rect width="50" height="50" style="mix-blend-mode: multiply"/>"#);
+    warns("blend", &text, "mix-blend-mode");
+    let text =
+        svg(r#"<style>g { isolation: isolate }</style><g><rect width="50" height="50"/></g>"#);
+    warns("isolation", &text, "isolation");
+    // Initial values, and the attributes (not presentation attributes: resvg ignores them
+    // too), say nothing.
+    silent(
+        "initial",
+        &svg(r#"<rect width="50" height="50" style="mix-blend-mode: normal; isolation: auto"/>"#),
+    );
+    silent(
+        "attribute",
+        &svg(r#"<rect width="50" height="50" mix-blend-mode="multiply"/>"#),
+    );
+}
+
+#[test]
+fn crisp_edges_warn() {
+    let text =
+        svg(r#"<g shape-rendering="crispEdges"><rect x="10.5" width="50" height="50"/></g>"#);
+    warns("crisp", &text, "crispEdges");
+    silent(
+        "precise",
+        &svg(r#"<rect shape-rendering="geometricPrecision" width="50" height="50"/>"#),
+    );
+}
+
+/// Nested viewports clip their content by default (`overflow: hidden`), which is not built:
+/// content reaching outside warns; content inside, or `overflow="visible"`, does not.
+#[test]
+fn viewport_clips_warn_when_content_reaches_outside() {
+    let nested =
+        r#"<svg x="20" y="20" width="60" height="60"><circle cx="60" cy="60" r="40"/></svg>"#;
+    warns("nested svg", &svg(nested), "overflow clip of <svg>");
+    let symbol = r##"<symbol id="s" viewBox="0 0 10 10"><rect x="-5" width="10" height="10"/></symbol><use href="#s" width="50" height="50"/>"##;
+    warns("symbol", &svg(symbol), "overflow clip of <symbol>");
+    // A stroke on the edge is half outside.
+    let stroked = r#"<svg width="60" height="60"><rect width="60" height="60" fill="none" stroke="black" stroke-width="4"/></svg>"#;
+    warns("stroke", &svg(stroked), "overflow clip");
+    silent(
+        "inside",
+        &svg(r#"<svg x="20" y="20" width="60" height="60"><circle cx="30" cy="30" r="30"/></svg>"#),
+    );
+    let visible = r#"<svg x="20" y="20" width="60" height="60" overflow="visible"><circle cx="60" cy="60" r="40"/></svg>"#;
+    silent("visible", &svg(visible));
+    agrees(
+        "overflow visible",
+        &svg(visible),
+        &svg(r#"<svg x="20" y="20" width="60" height="60" overflow="visible"/>"#),
+    );
+}
+
+/// `use` width and height size the `svg` it references (SVG 2, §5.6).
+#[test]
+fn use_sizes_the_svg_it_references() {
+    let body = |size: &str| {
+        svg(&format!(
+            r##"<defs><svg id="s" viewBox="0 0 10 10" width="20" height="20"><rect width="10" height="10" fill="green"/><circle cx="5" cy="5" r="3" fill="gold"/></svg></defs>
+            <use href="#s" x="30" y="40" {size}/>"##
+        ))
+    };
+    let doc = agrees("use size", &body(r#"width="100" height="120""#), &body(""));
+    assert!(doc.unsupported.is_empty(), "{:?}", doc.unsupported);
+}

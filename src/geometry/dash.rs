@@ -191,3 +191,188 @@ fn clip_line(line: kurbo::Line, rect: Rect) -> Option<(f64, f64)> {
     }
     (t0 < t1).then_some((t0, t1))
 }
+
+/// The outline of `path` (in kurbo's form) stroked with `stroke` and dashed with the even
+/// `pattern` from `offset` (each subpath starts at `offset`, as kurbo does), to `tolerance`.
+///
+/// A dash of zero length has no direction of its own, and kurbo's stroker draws nothing for
+/// a segment without length, so with round or square caps SVG's cap at every zero-length
+/// dash (SVG 2 §13.5.6: a disc of diameter w, or a w × w square turned along the path) would
+/// be drawn only where rounding happened to leave a sliver of length (and with butt caps a
+/// sliver would be drawn where nothing should be). Here those dashes are taken out of the
+/// pattern handed to kurbo (their gaps merged with the gaps before them,
+/// which keeps every other dash where it was) and their caps are added exactly, at the
+/// point s = z − offset + k·period along each subpath (z where the dash sits in the
+/// pattern), oriented as kurbo's outlines are so that the nonzero fill unites them.
+pub(super) fn stroke_dashed(
+    path: &BezPath,
+    stroke: &kurbo::Stroke,
+    offset: f64,
+    pattern: &[f64],
+    tolerance: f64,
+) -> BezPath {
+    let zero_at = zero_dashes(pattern);
+    if zero_at.is_empty() {
+        let dashed = stroke.clone().with_dashes(offset, pattern.iter().copied());
+        return kurbo::stroke(path, &dashed, &kurbo::StrokeOpts::default(), tolerance);
+    }
+    let period: f64 = pattern.iter().sum();
+    let mut out = match without_zero_dashes(pattern) {
+        Some((first, rest)) => {
+            let dashed = stroke.clone().with_dashes(offset - first, rest);
+            kurbo::stroke(path, &dashed, &kurbo::StrokeOpts::default(), tolerance)
+        }
+        None => BezPath::new(),
+    };
+    if stroke.end_cap == kurbo::Cap::Butt {
+        return out;
+    }
+    let sign = outline_sign(tolerance);
+    let mut sub = BezPath::new();
+    // Subpath by subpath (a last move-to ends the last one).
+    for el in path.elements().iter().chain([&PathEl::MoveTo(Point::ZERO)]) {
+        if matches!(el, PathEl::MoveTo(_)) && !sub.elements().is_empty() {
+            let first = offset.rem_euclid(period);
+            for_each_position(&sub, &zero_at, first, period, tolerance, |p, tangent| {
+                add_cap(&mut out, stroke, p, tangent, sign, tolerance)
+            });
+            sub = BezPath::new();
+        }
+        sub.push(*el);
+    }
+    out
+}
+
+/// Where the zero-length on-entries of an even pattern start within its period.
+fn zero_dashes(pattern: &[f64]) -> Vec<f64> {
+    let mut at = 0.0;
+    let mut zeros = Vec::new();
+    for pair in pattern.chunks_exact(2) {
+        if pair[0] == 0.0 {
+            zeros.push(at);
+        }
+        at += pair[0] + pair[1];
+    }
+    zeros
+}
+
+/// The pattern without its zero-length dashes, rotated to start at its first dash of
+/// length: `(where that dash starts in the original period, the new entries)`, with the
+/// same period and every other dash at the same place; `None` when all dashes are zero.
+fn without_zero_dashes(pattern: &[f64]) -> Option<(f64, Vec<f64>)> {
+    let first = pattern.chunks_exact(2).position(|p| p[0] > 0.0)?;
+    let start: f64 = pattern[..2 * first].iter().sum();
+    let n = pattern.len() / 2;
+    let mut out: Vec<f64> = Vec::with_capacity(pattern.len());
+    for i in 0..n {
+        let pair = &pattern[2 * ((first + i) % n)..][..2];
+        if pair[0] > 0.0 {
+            out.extend([pair[0], pair[1]]);
+        } else if let Some(gap) = out.last_mut() {
+            // A zero dash and its gap join the gap before it.
+            *gap += pair[1];
+        }
+    }
+    Some((start, out))
+}
+
+/// Call `f(point, tangent)` at every arc length s ∈ [0, length] of the subpath `sub` where
+/// s + offset ≡ z (mod period) for some z in `zeros`: the zero-length dashes it holds. Each
+/// segment takes the positions in [its start, its end), the last one its end too.
+fn for_each_position(
+    sub: &BezPath,
+    zeros: &[f64],
+    offset: f64,
+    period: f64,
+    accuracy: f64,
+    mut f: impl FnMut(Point, kurbo::Vec2),
+) {
+    // Pattern positions are arc lengths plus the offset.
+    let mut a = offset;
+    let mut segments = sub.segments().peekable();
+    while let Some(seg) = segments.next() {
+        let len = seg.arclen(accuracy);
+        let b = a + len;
+        let last = segments.peek().is_none();
+        // Whole periods k with k·period + z in [a, b] for some z in [0, period).
+        let mut k = (a / period).floor() - 1.0;
+        while k * period <= b {
+            for &z in zeros {
+                let at = k * period + z;
+                if at >= a && (at < b || (last && at == b)) {
+                    let t = seg.inv_arclen(at - a, accuracy.min(1e-9 * len.max(1.0)));
+                    f(seg.eval(t), tangent_at(seg, t));
+                }
+            }
+            k += 1.0;
+        }
+        a = b;
+    }
+}
+
+/// The direction of `seg` at `t`: its derivative, or where that vanishes (a cusp or a
+/// repeated control point) the chord, or the x axis for a segment without length.
+fn tangent_at(seg: PathSeg, t: f64) -> kurbo::Vec2 {
+    use kurbo::ParamCurveDeriv;
+    let d = match seg {
+        PathSeg::Line(l) => l.p1 - l.p0,
+        PathSeg::Quad(q) => q.deriv().eval(t).to_vec2(),
+        PathSeg::Cubic(c) => c.deriv().eval(t).to_vec2(),
+    };
+    let chord = seg.end() - seg.start();
+    if d.hypot2() > 0.0 {
+        d
+    } else if chord.hypot2() > 0.0 {
+        chord
+    } else {
+        kurbo::Vec2::new(1.0, 0.0)
+    }
+}
+
+/// The sign of the area kurbo's stroker gives an outline (the same for every direction,
+/// a rotation keeping orientation).
+fn outline_sign(tolerance: f64) -> f64 {
+    let mut line = BezPath::new();
+    line.move_to((0.0, 0.0));
+    line.line_to((1.0, 0.0));
+    let o = kurbo::stroke(
+        line,
+        &kurbo::Stroke::new(1.0),
+        &kurbo::StrokeOpts::default(),
+        tolerance,
+    );
+    o.area().signum()
+}
+
+/// A zero-length dash's cap at `p`: a disc of radius w/2 for round caps, a w × w square
+/// with sides along `tangent` for square caps, with the area sign `sign`.
+fn add_cap(
+    out: &mut BezPath,
+    stroke: &kurbo::Stroke,
+    p: Point,
+    tangent: kurbo::Vec2,
+    sign: f64,
+    tolerance: f64,
+) {
+    let r = 0.5 * stroke.width;
+    let cap = match stroke.end_cap {
+        kurbo::Cap::Round => kurbo::Circle::new(p, r).to_path(tolerance),
+        _ => {
+            let u = tangent.normalize() * r;
+            let n = kurbo::Vec2::new(-u.y, u.x);
+            let mut sq = BezPath::new();
+            sq.move_to(p + u + n);
+            sq.line_to(p - u + n);
+            sq.line_to(p - u - n);
+            sq.line_to(p + u - n);
+            sq.close_path();
+            sq
+        }
+    };
+    let cap = if cap.area().signum() == sign {
+        cap
+    } else {
+        cap.reverse_subpaths()
+    };
+    out.extend(cap);
+}

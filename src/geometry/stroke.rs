@@ -75,41 +75,33 @@ pub fn stroke_outline(
                 let rect = kurbo::Rect::new(lo.x, lo.y, hi.x, hi.y).inflate(reach, reach);
                 for run in super::dash::visible_runs(&bez, rect, tolerance) {
                     let phase = style.dash_offset + run.start;
-                    let dashed = if windowed {
+                    let (offset, used) = if windowed {
                         let length: f64 = run.path.segments().map(|s| s.arclen(tolerance)).sum();
                         // Arc lengths err by at most the accuracy per segment.
                         let margin =
                             1e-9 * length + tolerance * (run.path.elements().len() + 1) as f64;
                         let run_end = (length - margin, length + margin);
                         match window(pattern, phase, run_end, closing) {
-                            Some((offset, used)) => stroke.clone().with_dashes(offset, used),
+                            Some(w) => w,
                             None => {
                                 solid = true;
                                 break;
                             }
                         }
                     } else {
-                        stroke.clone().with_dashes(phase, even(pattern))
+                        (phase, even(pattern).collect())
                     };
-                    outlines.push(kurbo::stroke(
-                        run.path,
-                        &dashed,
-                        &StrokeOpts::default(),
-                        tolerance,
-                    ));
+                    let dashed = super::dash::stroke_dashed;
+                    outlines.push(dashed(&run.path, &stroke, offset, &used, tolerance));
                 }
             }
             None => {
                 let valid = pattern.iter().all(|d| d.is_finite() && *d >= 0.0)
                     && pattern.iter().sum::<f64>() > 0.0;
                 if valid {
-                    let dashed = stroke.clone().with_dashes(style.dash_offset, even(pattern));
-                    outlines.push(kurbo::stroke(
-                        &bez,
-                        &dashed,
-                        &StrokeOpts::default(),
-                        tolerance,
-                    ));
+                    let used: Vec<f64> = even(pattern).collect();
+                    let dashed = super::dash::stroke_dashed;
+                    outlines.push(dashed(&bez, &stroke, style.dash_offset, &used, tolerance));
                 } else {
                     solid = true;
                 }

@@ -12,7 +12,9 @@ use crate::support::run;
 
 use prefilter::pipeline::render_with_engine;
 use prefilter::svg::Document;
+use prefilter::DEFAULT_TOLERANCE;
 use prefilter::{ExactEngine, Image, RenderOptions};
+use std::f64::consts::PI;
 
 /// As the resvg suite: at most 0.5% of pixels off by more than 64/255 in some channel.
 const THRESHOLD: f32 = 64.0 / 255.0;
@@ -268,4 +270,73 @@ fn use_sizes_the_svg_it_references() {
     };
     let doc = agrees("use size", &body(r#"width="100" height="120""#), &body(""));
     assert!(doc.unsupported.is_empty(), "{:?}", doc.unsupported);
+}
+
+// ---------------------------------------------------------------- zero-length dashes
+
+/// Columns holding coverage, in runs: `(runs, Σ alpha)`.
+fn blobs(image: &Image) -> (usize, f64) {
+    let column = |x: u32| (0..image.height).any(|y| image.pixel(x, y)[3] > 0.0);
+    let runs = (0..image.width)
+        .filter(|&x| column(x) && (x == 0 || !column(x - 1)))
+        .count();
+    (runs, image.data.iter().map(|p| p[3] as f64).sum())
+}
+
+/// `stroke-dasharray="0 40"` along a 360 px line from 20 px in: a zero-length dash every
+/// 40 px from s = 20 (the offset −20), nine of them, none at the ends. Round caps of width
+/// w = 10 make nine discs of area π(w/2)² each, square caps nine w × w squares; butt caps
+/// nothing.
+#[test]
+fn zero_length_dashes_draw_a_cap_each() {
+    let line = |cap: &str, d: &str| {
+        format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="400" height="40"><path d="{d}" fill="none" stroke="black" stroke-width="10" stroke-linecap="{cap}" stroke-dasharray="0 40" stroke-dashoffset="-20"/></svg>"#
+        )
+    };
+    let straight = "M20 20 H380";
+    let (_, round) = ours(&line("round", straight));
+    let (runs, sum) = blobs(&round);
+    assert_eq!(runs, 9, "round caps");
+    // Curves are within the default tolerance of 1/1024 px, so a disc loses at most its
+    // perimeter times that.
+    let want = 9.0 * PI * 25.0;
+    let slack = 9.0 * 10.0 * PI * DEFAULT_TOLERANCE;
+    assert!((sum - want).abs() <= slack, "round: {sum} vs {want}");
+    let (_, square) = ours(&line("square", straight));
+    let (runs, sum) = blobs(&square);
+    assert_eq!(runs, 9, "square caps");
+    assert!((sum - 900.0).abs() < 1e-6, "square: {sum}");
+    let (_, butt) = ours(&line("butt", straight));
+    assert_eq!(blobs(&butt), (0, 0.0), "butt caps");
+    // Against resvg, also along a curve with round caps.
+    let curve = "M20 30 C120 -10 280 50 380 10";
+    for (cap, d) in [("round", straight), ("square", straight), ("round", curve)] {
+        agrees(&format!("{cap} {d}"), &line(cap, d), &line("butt", d));
+    }
+    // Square caps along a curve are turned with the path (resvg keeps them axis-aligned):
+    // still nine squares of w², and apart (each fits in a disc of radius w/√2 < 20 px).
+    let (_, turned) = ours(&line("square", curve));
+    let (runs, sum) = blobs(&turned);
+    assert_eq!(runs, 9, "turned square caps");
+    assert!((sum - 900.0).abs() < 1e-6, "turned squares: {sum}");
+}
+
+/// Zero-length dashes among dashes of length keep every dash in place: `0 10 20 10` with
+/// round caps of width 4 is, per 40 px period, a disc (area 4π) and a 20 × 4 dash with two
+/// half-discs (80 + 4π).
+#[test]
+fn zero_length_dashes_among_long_ones() {
+    let text = r#"<svg xmlns="http://www.w3.org/2000/svg" width="200" height="20"><path d="M10 10 H170" fill="none" stroke="black" stroke-width="4" stroke-linecap="round" stroke-dasharray="0 10 20 10"/></svg>"#;
+    let (_, image) = ours(text);
+    let (runs, sum) = blobs(&image);
+    // Four periods: dots at 10, 50, 90, 130 (and one at the end, 170), dashes from 20 to 40…
+    assert_eq!(runs, 9);
+    let want = 5.0 * 4.0 * PI + 4.0 * (80.0 + 4.0 * PI);
+    let slack = 9.0 * 4.0 * PI * DEFAULT_TOLERANCE;
+    assert!((sum - want).abs() <= slack, "{sum} vs {want}");
+    let without = text
+        .replace("0 10 20 10", "0.0001 10 20 10")
+        .replace("round", "butt");
+    agrees("mixed", text, &without);
 }

@@ -1,8 +1,9 @@
 //! The cascade: presentation attributes, `<style>` sheets and the `style` attribute.
 //!
-//! Style sheets support simple selectors only: `*`, `tag`, `.class`, `#id` and compounds of
-//! them (`rect.a.b#c`), in comma lists. Rules with other selectors (combinators,
-//! pseudo-classes, attribute selectors) and at-rules are skipped and reported.
+//! Style sheets support the selectors of [`super::selector`] (compounds of tags, classes,
+//! ids, attribute selectors and `:first-child`, joined by combinators), in comma lists,
+//! applied in order of CSS specificity, then source order. Rules with other selectors
+//! (other pseudo-classes, pseudo-elements) and at-rules are skipped and reported.
 //!
 //! Bounded work: the sheet is read in one pass (an at-rule is skipped by scanning forward,
 //! never by searching the rest of the text again); the selectors of a comma list share one
@@ -11,6 +12,7 @@
 //! checks plus the declarations handed out over the whole document are bounded by
 //! [`MAX_CASCADE_WORK`], the memory of one element's declarations by the budget.
 
+use super::selector::{Key, Selector};
 use crate::budget::{bytes_of, Budget, Held};
 use crate::{Error, Result};
 use std::borrow::Cow;
@@ -145,93 +147,6 @@ pub(crate) fn declarations<'a, 'b>(
     Ok((decls, held))
 }
 
-/// A compound selector of simple parts.
-#[derive(Debug, Default)]
-struct Selector {
-    tag: Option<String>,
-    id: Option<String>,
-    classes: Vec<String>,
-}
-
-/// Where a rule is filed: the part an element must have for the rule to match.
-enum Key<'s> {
-    Id(&'s str),
-    Class(&'s str),
-    Tag(&'s str),
-    Universal,
-}
-
-impl Selector {
-    /// Parse a compound selector; `None` for anything beyond the simple subset.
-    fn parse(text: &str) -> Option<Selector> {
-        let text = text.trim();
-        if text.is_empty() {
-            return None;
-        }
-        let ident = |c: char| c.is_alphanumeric() || c == '-' || c == '_' || !c.is_ascii();
-        let mut sel = Selector::default();
-        let mut rest = text;
-        if let Some(r) = rest.strip_prefix('*') {
-            rest = r;
-        } else {
-            let end = rest.find(|c: char| !ident(c)).unwrap_or(rest.len());
-            if end > 0 {
-                sel.tag = Some(rest[..end].to_string());
-                rest = &rest[end..];
-            }
-        }
-        while let Some(c) = rest.chars().next() {
-            let body = &rest[c.len_utf8()..];
-            let end = body.find(|c: char| !ident(c)).unwrap_or(body.len());
-            if end == 0 {
-                return None;
-            }
-            let name = body[..end].to_string();
-            match c {
-                '.' => sel.classes.push(name),
-                '#' if sel.id.is_none() => sel.id = Some(name),
-                _ => return None,
-            }
-            rest = &body[end..];
-        }
-        Some(sel)
-    }
-
-    fn key(&self) -> Key<'_> {
-        if let Some(id) = &self.id {
-            Key::Id(id)
-        } else if let Some(c) = self.classes.first() {
-            Key::Class(c)
-        } else if let Some(t) = &self.tag {
-            Key::Tag(t)
-        } else {
-            Key::Universal
-        }
-    }
-
-    fn specificity(&self) -> u32 {
-        (self.id.is_some() as u32) << 16
-            | (self.classes.len().min(255) as u32) << 8
-            | self.tag.is_some() as u32
-    }
-
-    /// Whether the selector matches an element of this tag, id and (sorted) classes.
-    fn matches(&self, tag: &str, id: Option<&str>, classes: &[&str]) -> bool {
-        self.tag.as_deref().is_none_or(|t| t == tag)
-            && self.id.as_deref().is_none_or(|i| Some(i) == id)
-            && self
-                .classes
-                .iter()
-                .all(|c| classes.binary_search(&c.as_str()).is_ok())
-    }
-
-    /// Bytes this selector takes in the sheet (an estimate with allocator overhead).
-    fn bytes(&self) -> u64 {
-        let strings = self.tag.iter().chain(&self.id).chain(&self.classes);
-        strings.map(|s| s.len() as u64 + 32).sum::<u64>() + bytes_of::<Rule>(1) + 16
-    }
-}
-
 /// One selector of a rule, and the declaration block it shares with the rest of its list.
 #[derive(Debug)]
 struct Rule {
@@ -308,7 +223,7 @@ impl Sheet {
                     all = false;
                     continue;
                 };
-                let bytes = selector.bytes();
+                let bytes = selector.bytes() + bytes_of::<Rule>(1);
                 held.grow("style sheet selectors", bytes)?;
                 let rule = self.rules.len() as u32;
                 let file = |map: &mut HashMap<String, Vec<u32>>, name: &str| {
@@ -379,8 +294,10 @@ impl Sheet {
             self.spend(rules.len() as u64)?;
             for &r in rules {
                 let rule = &self.rules[r as usize];
-                self.spend(rule.selector.classes.len() as u64)?;
-                if rule.selector.matches(tag, id, &classes) {
+                if rule
+                    .selector
+                    .matches(node, &classes, &|units| self.spend(units))?
+                {
                     hits.push((rule.block, rule.selector.specificity()));
                 }
             }

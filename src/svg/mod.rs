@@ -12,6 +12,7 @@ mod dashes;
 mod entities;
 mod paint;
 mod path_data;
+mod selector;
 mod shapes;
 mod style;
 mod tree;

@@ -340,3 +340,94 @@ fn zero_length_dashes_among_long_ones() {
         .replace("round", "butt");
     agrees("mixed", text, &without);
 }
+
+// ---------------------------------------------------------------- style sheets
+
+#[test]
+fn selectors_match_as_resvg() {
+    let text = fixture("css-selectors.svg");
+    let start = text.find("<style>").unwrap();
+    let end = text.find("</style>").unwrap() + "</style>".len();
+    let without = format!("{}{}", &text[..start], &text[end..]);
+    let doc = agrees("selectors", &text, &without);
+    assert!(doc.unsupported.is_empty(), "{:?}", doc.unsupported);
+}
+
+/// The colour at a pixel well inside a shape, 8-bit.
+fn rgb(image: &Image, x: u32, y: u32) -> [u8; 3] {
+    let p = image.pixel(x, y);
+    [0, 1, 2].map(|i| (p[i] / p[3] * 255.0).round() as u8)
+}
+
+/// The operators resvg's CSS parser leaves out (the rules are then dropped there), and the
+/// subsequent-sibling combinator, as Selectors Level 3 defines them.
+#[test]
+fn prefix_suffix_substring_and_sibling_selectors() {
+    let text = svg(r#"<style>
+        rect { fill: gray }
+        [data-p^="ab"] { fill: #ff0000 }
+        [data-s$='yz'] { fill: #00ff00 }
+        [data-m*=mid] { fill: #0000ff }
+        [data-p^=""] { fill: black }
+        ellipse ~ rect { fill: #ffff00 }
+    </style>
+    <rect x="0" width="20" height="20" data-p="abc"/>
+    <rect x="30" width="20" height="20" data-s="xyz"/>
+    <rect x="60" width="20" height="20" data-m="amidst"/>
+    <rect x="90" width="20" height="20" data-p="cab" data-s="yzx" data-m="mi-d"/>
+    <ellipse cx="10" cy="50" rx="5" ry="5"/>
+    <circle cx="40" cy="50" r="5"/>
+    <rect x="60" y="40" width="20" height="20"/>"#);
+    let (doc, image) = ours(&text);
+    assert!(doc.unsupported.is_empty(), "{:?}", doc.unsupported);
+    assert_eq!(rgb(&image, 10, 10), [255, 0, 0]);
+    assert_eq!(rgb(&image, 40, 10), [0, 255, 0]);
+    assert_eq!(rgb(&image, 70, 10), [0, 0, 255]);
+    assert_eq!(rgb(&image, 100, 10), [128, 128, 128]);
+    assert_eq!(rgb(&image, 70, 50), [255, 255, 0]);
+}
+
+#[test]
+fn unsupported_selectors_are_reported() {
+    let text = svg(
+        r#"<style>rect:hover { fill: red } rect::before { fill: red } g { fill: green }</style><g><rect width="10" height="10"/></g>"#,
+    );
+    let (doc, image) = ours(&text);
+    assert_eq!(doc.unsupported, vec!["style element"]);
+    assert_eq!(rgb(&image, 5, 5), [0, 128, 0]);
+}
+
+/// A deep document: `n` nested groups, a rectangle in each.
+fn deep(n: usize, sheet: &str) -> String {
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="10" height="10"><style>{sheet}</style>"#
+    );
+    for _ in 0..n {
+        s.push_str(r#"<g><rect width="1" height="1"/>"#);
+    }
+    s.push_str(&"</g>".repeat(n));
+    s.push_str("</svg>");
+    s
+}
+
+/// Descendant chains cost the depth per element (the search stops at the nearest ancestor
+/// that matches), so 3000 levels with `g g g rect` read in linear work; a child combinator
+/// that never matches makes every element search all its ancestors, n²/2 checks, which the
+/// cascade budget refuses instead of running unbounded.
+#[test]
+fn combinator_matching_is_bounded() {
+    let start = std::time::Instant::now();
+    let doc = prefilter::svg::parse(&deep(3000, "g g g rect { fill: green }")).unwrap();
+    assert_eq!(doc.scene.shapes().len(), 3000);
+    let green = prefilter::Color::rgba8(0, 128, 0, 255);
+    assert!(doc.scene.shapes()[2..].iter().all(|s| s.color == green));
+    assert!(doc.scene.shapes()[..2].iter().all(|s| s.color != green));
+    match prefilter::svg::parse(&deep(6000, "svg > g rect, x > g rect { fill: green }")) {
+        Err(prefilter::Error::Budget(why)) => assert!(why.contains("style sheet"), "{why}"),
+        other => panic!(
+            "expected a budget error, got {:?}",
+            other.map(|d| d.unsupported)
+        ),
+    }
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+}

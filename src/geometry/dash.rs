@@ -231,7 +231,7 @@ pub(super) fn stroke_dashed(
     let mut sub = BezPath::new();
     // Subpath by subpath (a last move-to ends the last one).
     for el in path.elements().iter().chain([&PathEl::MoveTo(Point::ZERO)]) {
-        if matches!(el, PathEl::MoveTo(_)) && !sub.elements().is_empty() {
+        if matches!(el, PathEl::MoveTo(_)) && has_length(&sub) {
             let first = offset.rem_euclid(period);
             for_each_position(&sub, &zero_at, first, period, tolerance, |p, tangent| {
                 add_cap(&mut out, stroke, p, tangent, sign, tolerance)
@@ -241,6 +241,19 @@ pub(super) fn stroke_dashed(
         sub.push(*el);
     }
     out
+}
+
+/// Whether a subpath has a point other than its start (a subpath of zero length gets its
+/// one cap from [`super::stroke_outline`], dashed or not).
+fn has_length(sub: &BezPath) -> bool {
+    let mut points = sub.elements().iter().flat_map(|el| match *el {
+        PathEl::MoveTo(p) | PathEl::LineTo(p) => [Some(p), None, None],
+        PathEl::QuadTo(c, p) => [Some(c), Some(p), None],
+        PathEl::CurveTo(c1, c2, p) => [Some(c1), Some(c2), Some(p)],
+        PathEl::ClosePath => [None, None, None],
+    });
+    let start = points.next().flatten();
+    points.flatten().any(|p| Some(p) != start)
 }
 
 /// Where the zero-length on-entries of an even pattern start within its period.

@@ -58,8 +58,7 @@ pub(super) struct Clip {
 
 /// How far content may reach past a viewport before its clip is reported, in canvas pixels
 /// (the scene's own): at 1× such a sliver changes an edge pixel's coverage by at most 1/64
-/// (four 8-bit levels). Path data written to two decimals overshoots
-/// icon boxes by 0.01.
+/// (four 8-bit levels). Icon path data written to two decimals overshoots its box by 0.01.
 const CLIP_SLACK: f64 = 1.0 / 64.0;
 
 /// Path points checked against viewport clips over a document, at most; past it, a clip
@@ -468,11 +467,12 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 }
 
-/// Whether some of `nodes` (in canvas space) reaches outside `clip`'s rectangle: a path
-/// point of a fill, or of a stroke closer to the edge than the stroke's reach (half its width, times the miter limit
-/// for miter joins, √2 for square caps, stretched by the transform's largest scale), beyond
-/// the rectangle by more than [`CLIP_SLACK`] (curves by their exact extent). Past [`MAX_CLIP_WORK`]
-/// points over the document, content is taken to reach outside.
+/// Whether some of `nodes` (in canvas space) reaches outside `clip`'s rectangle by more
+/// than [`CLIP_SLACK`]: the exact extent of a fill's path (curves included), or that of a
+/// stroke's path grown by the pen's reach (half its width, times the miter limit for miter
+/// joins or √2 for square caps, stretched by the transform's largest scale; an upper bound,
+/// so a stroke is reported when it might reach past). Past [`MAX_CLIP_WORK`] path elements
+/// over the document, content is taken to reach outside.
 fn reaches_outside(nodes: &[Node], clip: &Clip, work: &mut u64) -> bool {
     if !clip.from_canvas.is_finite() {
         return false;

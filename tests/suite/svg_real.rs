@@ -243,6 +243,8 @@ fn viewport_clips_warn_when_content_reaches_outside() {
     warns("nested svg", &svg(nested), "overflow clip of <svg>");
     let symbol = r##"<symbol id="s" viewBox="0 0 10 10"><rect x="-5" width="10" height="10"/></symbol><use href="#s" width="50" height="50"/>"##;
     warns("symbol", &svg(symbol), "overflow clip of <symbol>");
+    let used = r##"<defs><svg id="s" width="100" height="100"><circle cx="40" cy="20" r="8"/></svg></defs><use href="#s" width="40" height="40"/>"##;
+    warns("use of svg", &svg(used), "overflow clip of <svg>");
     // A stroke on the edge is half outside.
     let stroked = r#"<svg width="60" height="60"><rect width="60" height="60" fill="none" stroke="black" stroke-width="4"/></svg>"#;
     warns("stroke", &svg(stroked), "overflow clip");
@@ -430,4 +432,19 @@ fn combinator_matching_is_bounded() {
         ),
     }
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+}
+
+/// A dashed subpath of zero length still gets its one cap (SVG's zero-length subpath), not
+/// two that could cancel: a disc of area π(w/2)².
+#[test]
+fn zero_length_subpath_with_zero_dashes_has_one_cap() {
+    let text = r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40"><path d="M20 20 h0" fill="none" stroke="black" stroke-width="10" stroke-linecap="round" stroke-dasharray="0 40"/></svg>"#;
+    let (_, image) = ours(text);
+    let (runs, sum) = blobs(&image);
+    assert_eq!(runs, 1);
+    let want = 25.0 * PI;
+    assert!(
+        (sum - want).abs() <= 10.0 * PI * DEFAULT_TOLERANCE,
+        "{sum} vs {want}"
+    );
 }

@@ -7,10 +7,11 @@
 //!
 //! Bounded work: the sheet is read in one pass (an at-rule is skipped by scanning forward,
 //! never by searching the rest of the text again); the selectors of a comma list share one
-//! declaration block; rules are indexed by their key (id, else first class, else tag, else
-//! universal), so an element is checked only against the rules that can match it; and the
-//! checks plus the declarations handed out over the whole document are bounded by
-//! [`MAX_CASCADE_WORK`], the memory of one element's declarations by the budget.
+//! declaration block; rules are indexed by their subject's key (id, else first class, else
+//! tag, else universal), so an element is checked only against the rules that can match
+//! it; and the checks (every compound a combinator makes the matcher try counts) plus the
+//! declarations handed out over the whole document are bounded by [`MAX_CASCADE_WORK`],
+//! the memory of one element's declarations by the budget.
 
 use super::selector::{Key, Selector};
 use crate::budget::{bytes_of, Budget, Held};

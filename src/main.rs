@@ -212,7 +212,7 @@ fn run(cli: Cli) -> prefilter::Result<()> {
             };
             if !doc.unsupported.is_empty() {
                 eprintln!(
-                    "warning: not supported yet, skipped: {}",
+                    "warning: not supported yet (skipped unless noted): {}",
                     doc.unsupported.join(", ")
                 );
             }

@@ -472,7 +472,7 @@ fn read_input(path: &Path, stem: &str, max_input: u64, options: &RenderOptions) 
         .map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
     if !doc.unsupported.is_empty() {
         eprintln!(
-            "warning: {}: not supported yet, skipped: {}",
+            "warning: {}: not supported yet (skipped unless noted): {}",
             path.display(),
             doc.unsupported.join(", ")
         );

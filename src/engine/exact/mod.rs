@@ -36,8 +36,8 @@
 //! `[x₀, x₁] × [y₀, y₁]` inside a pixel is the product of the two overlaps (see [`rect`]).
 
 mod chains;
+mod heights;
 mod order;
-mod radix;
 mod rect;
 mod resolve;
 mod sweep;

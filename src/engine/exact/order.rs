@@ -10,6 +10,10 @@
 //! a sequence is fixed by the priorities), and kept from then on: a sweep whose new pieces
 //! all go next to a known slot never pays for it.
 //!
+//! Slots are handed out as pieces come in and taken back as they leave, so the list holds as
+//! many slots as pieces are active at once, not as many as the sweep sees: a chain of 10⁵
+//! pieces of which a few hundred cross any one height keeps a few hundred slots, in cache.
+//!
 //! Expected cost (over the priorities, fixed pseudo-random numbers of the slot index, so runs
 //! are repeatable): O(log n) for [`OrderedList::locate`], O(1) rotations for
 //! [`OrderedList::insert_after`] and [`OrderedList::remove`], for any order of operations;
@@ -37,6 +41,8 @@ struct Node<T> {
 #[derive(Debug)]
 pub(super) struct OrderedList<T> {
     nodes: Vec<Node<T>>,
+    /// Slots taken out of the list, to be handed out again.
+    free: Vec<u32>,
     root: u32,
     /// Whether the tree mirrors the list (else it is built at the next search).
     tree: bool,
@@ -46,6 +52,7 @@ impl<T> Default for OrderedList<T> {
     fn default() -> Self {
         OrderedList {
             nodes: Vec::new(),
+            free: Vec::new(),
             root: NIL,
             tree: false,
         }
@@ -53,21 +60,11 @@ impl<T> Default for OrderedList<T> {
 }
 
 impl<T: Copy> OrderedList<T> {
-    /// An empty list (only [`HEAD`]) with room for slots `1..slots`, every slot holding `value`.
-    pub(super) fn reset(&mut self, slots: usize, value: T) {
+    /// An empty list: only [`HEAD`], holding `head`.
+    pub(super) fn reset(&mut self, head: T) {
         self.nodes.clear();
-        self.nodes.resize(
-            slots.max(1),
-            Node {
-                prev: NIL,
-                next: NIL,
-                parent: NIL,
-                left: NIL,
-                right: NIL,
-                priority: 0,
-                value,
-            },
-        );
+        self.free.clear();
+        self.nodes.push(Node::new(head));
         self.root = NIL;
         self.tree = false;
     }
@@ -135,26 +132,36 @@ impl<T: Copy> OrderedList<T> {
         }
     }
 
-    /// Put the unused slot `s` right after `pred` (which may be [`HEAD`]).
-    pub(super) fn insert_after(&mut self, pred: u32, s: u32) {
+    /// Put a new slot holding `value` right after `pred` (which may be [`HEAD`]), and return
+    /// it: one taken out before, or else a fresh one.
+    pub(super) fn insert_after(&mut self, pred: u32, value: T) -> u32 {
+        let s = match self.free.pop() {
+            Some(s) => {
+                self.nodes[s as usize] = Node::new(value);
+                s
+            }
+            None => {
+                self.nodes.push(Node::new(value));
+                (self.nodes.len() - 1) as u32
+            }
+        };
         let succ = self.next(pred);
         let node = &mut self.nodes[s as usize];
         (node.prev, node.next) = (pred, succ);
-        (node.parent, node.left, node.right) = (NIL, NIL, NIL);
         node.priority = priority(s);
         self.nodes[pred as usize].next = s;
         if succ != NIL {
             self.nodes[succ as usize].prev = s;
         }
         if !self.tree {
-            return;
+            return s;
         }
         // In the tree, `s` becomes a leaf right after `pred`: the right child of `pred`, or
         // else the left child of `succ` (then the leftmost node of `pred`'s right subtree, or
         // the leftmost node of all when `pred` is the head).
         if succ == NIL && pred == HEAD {
             self.root = s;
-            return;
+            return s;
         }
         if pred != HEAD && self.nodes[pred as usize].right == NIL {
             self.nodes[pred as usize].right = s;
@@ -171,9 +178,11 @@ impl<T: Copy> OrderedList<T> {
             }
             self.rotate_up(s);
         }
+        s
     }
 
-    /// Take slot `s` out of the list and the tree (it keeps its value).
+    /// Take slot `s` out of the list and the tree. It keeps its value until it is handed out
+    /// again by a later [`Self::insert_after`].
     pub(super) fn remove(&mut self, s: u32) {
         let Node { prev, next, .. } = self.nodes[s as usize];
         self.nodes[prev as usize].next = next;
@@ -181,6 +190,7 @@ impl<T: Copy> OrderedList<T> {
             self.nodes[next as usize].prev = prev;
         }
         (self.nodes[s as usize].prev, self.nodes[s as usize].next) = (NIL, NIL);
+        self.free.push(s);
         if !self.tree {
             return;
         }
@@ -243,6 +253,21 @@ impl<T: Copy> OrderedList<T> {
     }
 }
 
+impl<T> Node<T> {
+    /// A slot in no list and no tree.
+    fn new(value: T) -> Self {
+        Node {
+            prev: NIL,
+            next: NIL,
+            parent: NIL,
+            left: NIL,
+            right: NIL,
+            priority: 0,
+            value,
+        }
+    }
+}
+
 /// The value slot `s` holds.
 impl<T> Index<u32> for OrderedList<T> {
     type Output = T;
@@ -275,7 +300,7 @@ mod tests {
     use super::*;
 
     /// The list read through `next`, and the tree's in-order sequence, which must agree.
-    fn check(list: &OrderedList<()>) -> Vec<u32> {
+    fn check<T: Copy>(list: &OrderedList<T>) -> Vec<u32> {
         let mut seq = Vec::new();
         let mut s = list.next(HEAD);
         while s != NIL {
@@ -310,29 +335,38 @@ mod tests {
     fn insert_locate_remove_against_a_vec() {
         // Slots hold keys; the list is kept sorted by key, like the sweep's pieces by x. The
         // tree is built after the first 500 insertions (before, places come from the model).
+        // A third of the items leave again, so slots are handed out again.
         let n = 2000u32;
-        let key = |s: u32| (s.wrapping_mul(7919) % 1009) as u64 * 4096 + s as u64;
+        let key = |i: u32| (i.wrapping_mul(7919) % 1009) as u64 * 4096 + i as u64;
         let mut list = OrderedList::default();
-        list.reset(n as usize + 1, ());
+        list.reset(0);
         let mut model: Vec<u32> = Vec::new();
-        for s in 1..=n {
-            let at = model.partition_point(|&q| key(q) < key(s));
+        let mut most = 0;
+        for i in 1..=n {
+            let at = model.partition_point(|&q| list[q] < key(i));
             let want = if at == 0 { HEAD } else { model[at - 1] };
-            if s > 500 {
+            if i > 500 {
                 list.build_tree();
-                assert_eq!(list.locate(|q| key(q) < key(s)), want);
+                assert_eq!(list.locate(|q| list[q] < key(i)), want);
             }
-            list.insert_after(want, s);
+            let s = list.insert_after(want, key(i));
+            assert!(
+                !model.contains(&s) && s != HEAD,
+                "slot {s} handed out twice"
+            );
             model.insert(at, s);
-            if s % 3 == 0 {
-                let gone = model.remove((s as usize * 31) % model.len());
+            most = most.max(model.len());
+            if i % 3 == 0 {
+                let gone = model.remove((i as usize * 31) % model.len());
                 list.remove(gone);
             }
-            if s == 500 || s == n {
+            if i == 500 || i == n {
                 list.build_tree();
                 assert_eq!(check(&list), model);
             }
         }
+        // No more slots than items were in the list at once.
+        assert_eq!(list.nodes.len(), most + 1);
         for gone in model.drain(..) {
             list.remove(gone);
         }

@@ -55,7 +55,7 @@
 //!
 //! With n pieces and k crossings between them (those with horizontal pieces included):
 //!
-//! - ordering starts and ends by height: O(n) passes ([`super::radix`]);
+//! - ordering starts and ends by height: O(n) passes ([`super::heights`]);
 //! - placing a start: O(1) next to a hinted slot (where a piece ends, next to the start
 //!   before it, or first), else one tree descent, O(log n) expected ([`super::order`]);
 //! - each start, end and swap changes O(1) slots and O(1) expected tree rotations (none when
@@ -75,8 +75,8 @@
 //! the wrong order only while their x positions differ by rounding; a gap's area is off by a
 //! few ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
 
+use super::heights::Heights;
 use super::order::{OrderedList, HEAD, NIL};
-use super::radix::sort_by_height;
 use crate::scene::FillRule;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -164,15 +164,15 @@ struct Gap {
 /// Scratch buffers for [`Sweep::area`].
 #[derive(Debug, Default)]
 pub(super) struct Sweep {
-    /// The active list; each slot holds a [`Gap`]. Piece `p` enters in slot `p + 1`; slot 0 is
-    /// the pixel's left side.
+    /// The active list; each slot holds a [`Gap`]. Slot [`HEAD`] is the pixel's left side; a
+    /// piece takes a slot when it starts (or the slot of a piece that ends where it starts).
     list: OrderedList<Gap>,
     /// Per piece: its slot while it is active, NIL before and after.
     slot: Vec<u32>,
     /// The pieces in the order they start, and `(y1, piece)` in the order they end.
     pieces: Vec<Segment>,
     ends: Vec<(f64, u32)>,
-    scratch: Vec<(f64, u32)>,
+    heights: Heights,
     /// The slots of the pieces ending at the current height, with those pieces.
     leaving: Vec<(u32, u32)>,
     crossings: BinaryHeap<Crossing>,
@@ -200,14 +200,14 @@ impl Sweep {
         self.ends.clear();
         self.ends
             .extend(pieces.iter().enumerate().map(|(i, p)| (p.y0, i as u32)));
-        sort_by_height(&mut self.ends, &mut self.scratch);
+        self.heights.sort(&mut self.ends);
         let mut sorted = std::mem::take(&mut self.pieces);
         sorted.clear();
         sorted.extend(self.ends.iter().map(|&(_, i)| pieces[i as usize]));
         self.ends.clear();
         self.ends
             .extend(sorted.iter().enumerate().map(|(i, p)| (p.y1, i as u32)));
-        sort_by_height(&mut self.ends, &mut self.scratch);
+        self.heights.sort(&mut self.ends);
         let area = self.sweep(&sorted, jumps, k, rule);
         self.pieces = sorted;
         area
@@ -216,15 +216,13 @@ impl Sweep {
     /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
     fn sweep(&mut self, pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
         let n = pieces.len();
-        let free = Gap {
+        self.list.reset(Gap {
             piece: NIL,
             since: 0.0,
-            winding: 0,
+            winding: k,
             touched: 0,
             derived: 0,
-        };
-        self.list.reset(n + 1, free);
-        self.list[HEAD].winding = k;
+        });
         self.slot.clear();
         self.slot.resize(n, NIL);
         self.crossings.clear();
@@ -310,9 +308,14 @@ impl Sweep {
                     // seeing it go, take its slot.
                     pred
                 } else {
-                    let s = p + 1;
-                    self.list.insert_after(pred, s);
-                    self.list[s].since = y;
+                    let gap = Gap {
+                        piece: p,
+                        since: y,
+                        winding: 0,
+                        touched: 0,
+                        derived: 0,
+                    };
+                    let s = self.list.insert_after(pred, gap);
                     self.touch(s, y, pieces, rule);
                     s
                 };

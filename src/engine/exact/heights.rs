@@ -1,0 +1,156 @@
+//! Sorting the sweep's events by height, stably (events of equal height keep the order they
+//! come in, along their chains).
+//!
+//! Events that come in few monotone runs, as the pieces of a short chain do, go to the
+//! standard library's merge sort, which takes runs as they come. Others go to a bucket sort
+//! (a counting sort on the height's place in the range of heights): with `b(y) =
+//! ⌊(y − lo) · s⌋` for `s = n / (hi − lo)`, `b` never decreases as `y` grows (each of `− lo`,
+//! `· s` and `⌊·⌋` is monotone in IEEE arithmetic, rounding included), so placing the items
+//! by `b` and then sorting each bucket by height gives the exact order. One pass to count,
+//! one to place, one over the buckets: about three reads and one scattered write an item,
+//! where a comparison sort of 10⁵ events takes seventeen passes' worth, and a radix sort on
+//! the 64 bits of a height six. Heights spread over `[0, 1]` put O(1) items in a bucket; a
+//! bucket that gets many (heights within `1/n` of the range of each other) is merge-sorted,
+//! so the worst case is the merge sort's O(n log n).
+//!
+//! No allocation once its buffers have grown.
+
+use std::cmp::Ordering;
+
+/// Short lists, and lists of few runs in order, go to the standard library's stable sort (a
+/// merge sort that takes runs as they come; no allocation below about 256 items).
+const SHORT: usize = 256;
+const FEW_RUNS: usize = 16;
+
+/// Working memory of [`Heights::sort`].
+#[derive(Debug, Default)]
+pub(super) struct Heights {
+    /// The items placed by bucket.
+    placed: Vec<(f64, u32)>,
+    /// Per bucket: its count, then where it ends in `placed`.
+    ends: Vec<u32>,
+}
+
+impl Heights {
+    /// Sort `items` by their height `.0` in the order of [`f64::total_cmp`], keeping the order
+    /// of equal heights.
+    pub(super) fn sort(&mut self, items: &mut Vec<(f64, u32)>) {
+        let n = items.len();
+        // Few runs already in order, rising or falling (a chain of pieces mostly is: down one
+        // side, up the other): merging them is cheaper than placing by bucket.
+        if n <= SHORT || monotone_runs(items) <= FEW_RUNS {
+            items.sort_by(|a, b| a.0.total_cmp(&b.0));
+            return;
+        }
+        let (mut lo, mut hi, mut nan) = (f64::INFINITY, f64::NEG_INFINITY, false);
+        for e in items.iter() {
+            lo = lo.min(e.0);
+            hi = hi.max(e.0);
+            nan |= e.0.is_nan();
+        }
+        let scale = n as f64 / (hi - lo);
+        if nan || !(scale.is_finite() && scale > 0.0) {
+            // All heights equal (no order to change but −0 before +0), a range past f64, or
+            // NaN, which `b` cannot place: no event of the sweep has those.
+            items.sort_by(|a, b| a.0.total_cmp(&b.0));
+            return;
+        }
+        // `b(y)`, clamped to the last bucket (`y = hi` lands at n).
+        let bucket = |y: f64| (((y - lo) * scale) as usize).min(n - 1);
+        let ends = &mut self.ends;
+        ends.clear();
+        ends.resize(n, 0);
+        for e in items.iter() {
+            ends[bucket(e.0)] += 1;
+        }
+        // Counts to first positions; placing an item moves its bucket's position on, so that
+        // afterwards `ends[b]` is where bucket b ends.
+        let mut first = 0;
+        for c in ends.iter_mut() {
+            (*c, first) = (first, first + *c);
+        }
+        self.placed.resize(n, (0.0, 0));
+        for e in items.iter() {
+            let at = &mut ends[bucket(e.0)];
+            self.placed[*at as usize] = *e;
+            *at += 1;
+        }
+        // Each bucket in order of height (stable: equal heights were placed in order).
+        let mut start = 0;
+        for &end in ends.iter() {
+            let end = end as usize;
+            if end - start > 1 {
+                self.placed[start..end].sort_by(|a, b| a.0.total_cmp(&b.0));
+            }
+            start = end;
+        }
+        std::mem::swap(items, &mut self.placed);
+    }
+}
+
+/// The number of maximal runs of `items` whose heights rise or fall (ties go with either).
+fn monotone_runs(items: &[(f64, u32)]) -> usize {
+    let (mut runs, mut direction) = (1, Ordering::Equal);
+    for w in items.windows(2) {
+        let step = w[1].0.total_cmp(&w[0].0);
+        if step == Ordering::Equal || step == direction {
+            continue;
+        }
+        if direction != Ordering::Equal {
+            runs += 1;
+        }
+        direction = step;
+    }
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sorts_like_a_stable_total_order_sort() {
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut heights = Heights::default();
+        for (case, n) in [0, 1, 5, 256, 3000, 2999, 257, 5000, 4000]
+            .into_iter()
+            .enumerate()
+        {
+            // Heights with many repeats, both zeros, tiny and huge magnitudes, negatives.
+            let pool = [0.0, -0.0, 1.0, 0.5, 1e-300, 5e-324, -2.5, 0.1, 1e300, 0.75];
+            let mut items: Vec<(f64, u32)> = (0..n)
+                .map(|i| {
+                    let r = next();
+                    let u = (r >> 11) as f64 / (1u64 << 53) as f64;
+                    let y = match case {
+                        // Spread over [0, 1], as in a pixel: O(1) an bucket.
+                        7 => u,
+                        // Most within 1e-12 of 0.5: one bucket gets nearly all.
+                        8 if r % 8 != 0 => 0.5 + 1e-12 * u,
+                        _ if r % 3 == 0 => pool[(r >> 8) as usize % pool.len()],
+                        _ => u,
+                    };
+                    (y, i)
+                })
+                .collect();
+            if n == 3000 {
+                // Also as a few runs: rising, then falling (the path of a chain of pieces).
+                items[..1500].sort_by(|a, b| a.0.total_cmp(&b.0));
+                items[1500..].sort_by(|a, b| b.0.total_cmp(&a.0));
+                assert!(monotone_runs(&items) <= 3);
+            }
+            let mut want = items.clone();
+            want.sort_by(|a, b| a.0.total_cmp(&b.0));
+            heights.sort(&mut items);
+            let bits =
+                |v: &[(f64, u32)]| v.iter().map(|e| (e.0.to_bits(), e.1)).collect::<Vec<_>>();
+            assert_eq!(bits(&items), bits(&want), "n = {n}");
+        }
+    }
+}

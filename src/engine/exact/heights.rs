@@ -79,12 +79,31 @@ impl Heights {
         let mut start = 0;
         for &end in ends.iter() {
             let end = end as usize;
-            if end - start > 1 {
-                self.placed[start..end].sort_by(|a, b| a.0.total_cmp(&b.0));
+            match end - start {
+                0 | 1 => {}
+                2..=SMALL_BUCKET => insertion_sort(&mut self.placed[start..end]),
+                _ => self.placed[start..end].sort_by(|a, b| a.0.total_cmp(&b.0)),
             }
             start = end;
         }
         std::mem::swap(items, &mut self.placed);
+    }
+}
+
+/// Buckets up to this many items are sorted by insertion (no call into the merge sort).
+const SMALL_BUCKET: usize = 16;
+
+/// Stable insertion sort by height: each item moves left past the items strictly above it.
+#[inline]
+fn insertion_sort(items: &mut [(f64, u32)]) {
+    for i in 1..items.len() {
+        let e = items[i];
+        let mut j = i;
+        while j > 0 && items[j - 1].0.total_cmp(&e.0) == Ordering::Greater {
+            items[j] = items[j - 1];
+            j -= 1;
+        }
+        items[j] = e;
     }
 }
 

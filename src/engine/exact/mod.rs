@@ -223,7 +223,8 @@ fn fine_row(
                 &[]
             };
             resolver.coverage(
-                here.iter().flat_map(chain),
+                pieces,
+                here.iter().map(|v| v.first as usize..v.end as usize),
                 left.iter().flat_map(chain),
                 carry,
                 rule,

@@ -22,56 +22,31 @@
 //! for n pieces and k crossings between them, exact up to f64 rounding; only pixels that need
 //! it get here.
 
-use super::sweep::{Segment, Sweep};
+use super::sweep::Sweep;
 use crate::scene::FillRule;
+use std::ops::Range;
 
 /// Scratch buffers for [`Resolver::coverage`].
 #[derive(Debug, Default)]
 pub(super) struct Resolver {
-    pieces: Vec<Segment>,
     jumps: Vec<(f64, i32)>,
     sweep: Sweep,
 }
 
 impl Resolver {
-    /// Exact coverage of a pixel with pieces `here` (local coordinates), given the pieces of
-    /// its left neighbour `left` (empty when that pixel has none) and the mean winding
-    /// `carry` along its left side.
+    /// Exact coverage of a pixel with pieces `raw[r]` for each range `r` of `here` (local
+    /// coordinates), given the pieces of its left neighbour `left` (empty when that pixel has
+    /// none) and the mean winding `carry` along its left side.
     pub(super) fn coverage<'a>(
         &mut self,
-        here: impl Iterator<Item = &'a [f64; 4]>,
+        raw: &[[f64; 4]],
+        here: impl Iterator<Item = Range<usize>>,
         left: impl Iterator<Item = &'a [f64; 4]>,
         carry: f64,
         rule: FillRule,
     ) -> f64 {
-        let Resolver {
-            pieces,
-            jumps,
-            sweep,
-        } = self;
-        pieces.clear();
+        let Resolver { jumps, sweep } = self;
         jumps.clear();
-        // Horizontal pieces cross no horizontal line; the sweep sees the winding they change
-        // in the gaps on either side.
-        pieces.extend(here.filter(|p| p[1] != p[3]).map(|p| {
-            if p[1] < p[3] {
-                Segment {
-                    x0: p[0],
-                    y0: p[1],
-                    x1: p[2],
-                    y1: p[3],
-                    dir: 1,
-                }
-            } else {
-                Segment {
-                    x0: p[2],
-                    y0: p[3],
-                    x1: p[0],
-                    y1: p[1],
-                    dir: -1,
-                }
-            }
-        }));
         // Every piece of the left neighbour that reaches the shared side crosses the line
         // just left of this pixel, horizontal ones included.
         for p in left {
@@ -90,6 +65,8 @@ impl Resolver {
         .round() as i32;
 
         jumps.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-        sweep.area(pieces, jumps, k, rule).clamp(0.0, 1.0)
+        // Horizontal pieces cross no horizontal line; the sweep leaves them out and sees the
+        // winding they change in the gaps on either side.
+        sweep.area(raw, here, jumps, k, rule).clamp(0.0, 1.0)
     }
 }

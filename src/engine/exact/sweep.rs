@@ -55,7 +55,8 @@
 //!
 //! With n pieces and k crossings between them (those with horizontal pieces included):
 //!
-//! - ordering starts and ends by height: O(n) passes ([`super::heights`]);
+//! - ordering starts and ends by height: a bucket sort, O(n) for heights spread over the
+//!   pixel, O(n log n) at worst ([`super::heights`]);
 //! - placing a start: O(1) next to a hinted slot (where a piece ends, next to the start
 //!   before it, or first), else one tree descent, O(log n) expected ([`super::order`]);
 //! - each start, end and swap changes O(1) slots and O(1) expected tree rotations (none when
@@ -63,6 +64,11 @@
 //!   at most two pairs in the queue of crossings, O(log(n + k)) each;
 //! - windings: each touched gap once, each gap a horizontal piece crosses once, and the
 //!   touched runs of one height sorted by x.
+//!
+//! The common event of a chain, one piece ending where the next of the same direction
+//! starts and nothing else at that height, changes no winding: it closes the two gaps beside
+//! the slot and tests the two new pairs of neighbours, and nothing more
+//! ([`Sweep::pass_vertex`]).
 //!
 //! In all O((n + k) log n) time and O(n + k) memory, against O(n (n + k)) for walking every
 //! slab.
@@ -80,6 +86,7 @@ use super::order::{OrderedList, HEAD, NIL};
 use crate::scene::FillRule;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::ops::Range;
 
 /// A piece oriented top to bottom (`y0 < y1`), in local pixel coordinates, with the winding
 /// step `dir` of crossing it left to right (+1 for a piece going down, −1 going up).
@@ -89,17 +96,47 @@ pub(super) struct Segment {
     pub y0: f64,
     pub x1: f64,
     pub y1: f64,
+    /// `(x1 − x0) / (y1 − y0)`, found once: the sweep asks for `x` a dozen times a piece, and
+    /// a division takes several times as long as a multiplication.
+    slope: f64,
     pub dir: i32,
 }
 
 impl Segment {
-    /// `x` at height `y` in `[y0, y1]`: `x0` and `x1` exactly at the ends.
+    /// The piece from `(x0, y0)` down to `(x1, y1)` (`y0 < y1`) with winding step `dir`.
+    #[inline]
+    pub(super) fn new(x0: f64, y0: f64, x1: f64, y1: f64, dir: i32) -> Self {
+        let slope = (x1 - x0) / (y1 - y0);
+        Segment {
+            x0,
+            y0,
+            x1,
+            y1,
+            slope,
+            dir,
+        }
+    }
+
+    /// The non-horizontal piece `[x0, y0, x1, y1]` oriented top to bottom: `dir` is +1 when
+    /// it went down.
+    #[inline]
+    pub(super) fn downward(p: [f64; 4]) -> Self {
+        if p[1] < p[3] {
+            Segment::new(p[0], p[1], p[2], p[3], 1)
+        } else {
+            Segment::new(p[2], p[3], p[0], p[1], -1)
+        }
+    }
+
+    /// `x` at height `y` in `[y0, y1]`: `x0 + (y − y0) · slope`, so `x0` exactly at the top,
+    /// and `x1` exactly at the bottom. One formula of the piece's own numbers everywhere, so
+    /// every comparison of the sweep sees the same position for it at a height.
     #[inline]
     pub(super) fn x_at(&self, y: f64) -> f64 {
         if y >= self.y1 {
             self.x1
         } else {
-            self.x0 + (y - self.y0) / (self.y1 - self.y0) * (self.x1 - self.x0)
+            self.x0 + (y - self.y0) * self.slope
         }
     }
 }
@@ -185,25 +222,38 @@ pub(super) struct Sweep {
 }
 
 impl Sweep {
-    /// The area (px²) where `rule` holds (see the module documentation), for `pieces`, the
-    /// winding `k` at the top of the left side and its `jumps` `(height, step)` sorted by height.
+    /// The area (px²) where `rule` holds (see the module documentation), for the pieces
+    /// `raw[r]` of each range `r` of `chains` (`[x0, y0, x1, y1]` in local coordinates, as
+    /// the walk stores them, in either direction; horizontal ones are left out), the winding
+    /// `k` at the top of the left side and its `jumps` `(height, step)` sorted by height.
     pub(super) fn area(
         &mut self,
-        pieces: &[Segment],
+        raw: &[[f64; 4]],
+        chains: impl Iterator<Item = Range<usize>>,
         jumps: &[(f64, i32)],
         k: i32,
         rule: FillRule,
     ) -> f64 {
         // The pieces in the order they start, and their ends in order: sorted by height, ties
         // kept in the order they come (along their chains, so pieces that meet at a vertex
-        // come together and the sweep visits its memory mostly in order).
+        // come together and the sweep visits its memory mostly in order). Oriented while
+        // copied in that order: the pieces are read from the walk's buffer, not copied twice.
         self.ends.clear();
-        self.ends
-            .extend(pieces.iter().enumerate().map(|(i, p)| (p.y0, i as u32)));
+        for r in chains {
+            for (i, p) in raw[r.clone()].iter().enumerate() {
+                if p[1] != p[3] {
+                    self.ends.push((p[1].min(p[3]), (r.start + i) as u32));
+                }
+            }
+        }
         self.heights.sort(&mut self.ends);
         let mut sorted = std::mem::take(&mut self.pieces);
         sorted.clear();
-        sorted.extend(self.ends.iter().map(|&(_, i)| pieces[i as usize]));
+        sorted.extend(
+            self.ends
+                .iter()
+                .map(|&(_, i)| Segment::downward(raw[i as usize])),
+        );
         self.ends.clear();
         self.ends
             .extend(sorted.iter().enumerate().map(|(i, p)| (p.y1, i as u32)));
@@ -247,6 +297,19 @@ impl Sweep {
             }
             if y == f64::INFINITY {
                 break;
+            }
+            let lone = |next: Option<f64>| next != Some(y);
+            if lone(pieces.get(next_start + 1).map(|p| p.y0))
+                && lone(self.ends.get(next_end + 1).map(|e| e.0))
+                && lone(jumps.get(next_jump).map(|j| j.0))
+                && lone(self.crossings.peek().map(|c| c.y))
+                && pieces.get(next_start).is_some_and(|p| p.y0 == y)
+                && self.ends.get(next_end).is_some_and(|e| e.0 == y)
+                && self.pass_vertex(next_start as u32, self.ends[next_end].1, y, pieces, rule)
+            {
+                next_start += 1;
+                next_end += 1;
+                continue;
             }
             self.event += 1;
             self.touched.clear();
@@ -347,6 +410,44 @@ impl Sweep {
         // Only the left side is left: its gap runs to the bottom.
         self.close(HEAD, 1.0, pieces, rule);
         self.area
+    }
+
+    /// The common event along a chain: at height `y` only piece `old` ends and only piece
+    /// `new` starts, with the same winding step, and `new` goes where `old` was (the place
+    /// [`Self::place`] finds first). Then `new` takes the slot of `old`, the windings of all
+    /// gaps stay, and only the two gaps beside the slot end (their sides bend there) and get
+    /// new neighbours: what the general event does in that case, without its bookkeeping.
+    /// Returns false, changing nothing, when the event is not of that kind.
+    fn pass_vertex(
+        &mut self,
+        new: u32,
+        old: u32,
+        y: f64,
+        pieces: &[Segment],
+        rule: FillRule,
+    ) -> bool {
+        let (p_new, p_old) = (&pieces[new as usize], &pieces[old as usize]);
+        let s = self.slot[old as usize];
+        let next = self.list.next(s);
+        let goes_here = p_new.dir == p_old.dir
+            && left_of(p_old, p_new, y)
+            && (next == NIL || !left_of(&pieces[self.list[next].piece as usize], p_new, y));
+        if !goes_here {
+            return false;
+        }
+        let prev = self.list.prev(s);
+        self.close(prev, y, pieces, rule);
+        self.close(s, y, pieces, rule);
+        self.list[s].piece = new;
+        self.slot[old as usize] = NIL;
+        self.slot[new as usize] = s;
+        if prev != HEAD {
+            self.queue_crossing(self.list[prev].piece, new, y, pieces);
+        }
+        if next != NIL {
+            self.queue_crossing(new, self.list[next].piece, y, pieces);
+        }
+        true
     }
 
     /// The slot after which piece `p`, starting at height `y`, goes: the last active piece
@@ -544,19 +645,25 @@ mod tests {
         }
     }
 
-    fn segment(p: [f64; 2], q: [f64; 2]) -> Option<Segment> {
-        let s = |a: [f64; 2], b: [f64; 2], dir| Segment {
-            x0: a[0],
-            y0: a[1],
-            x1: b[0],
-            y1: b[1],
-            dir,
-        };
-        match p[1].total_cmp(&q[1]) {
-            Ordering::Less => Some(s(p, q, 1)),
-            Ordering::Greater => Some(s(q, p, -1)),
-            Ordering::Equal => None,
-        }
+    fn segment(p: [f64; 2], q: [f64; 2]) -> [f64; 4] {
+        [p[0], p[1], q[0], q[1]]
+    }
+
+    /// The sweep's area for `pieces` as one chain, and the brute-force slabs' for the same.
+    fn both(
+        sweep: &mut Sweep,
+        pieces: &[[f64; 4]],
+        jumps: &[(f64, i32)],
+        k: i32,
+        rule: FillRule,
+    ) -> (f64, f64) {
+        let got = sweep.area(pieces, std::iter::once(0..pieces.len()), jumps, k, rule);
+        let oriented: Vec<Segment> = pieces
+            .iter()
+            .filter(|p| p[1] != p[3])
+            .map(|&p| Segment::downward(p))
+            .collect();
+        (got, slabs(&oriented, jumps, k, rule))
     }
 
     /// Random pieces (loose ones and chains, balanced or not), jumps and `k`: the sweep gives
@@ -583,11 +690,11 @@ mod tests {
                 } else {
                     [rng.coordinate(snap), rng.coordinate(snap)]
                 };
-                pieces.extend(segment(p, q));
+                pieces.push(segment(p, q));
                 points.push(q);
             }
             if case % 2 == 0 {
-                pieces.extend(segment(*points.last().unwrap(), points[0]));
+                pieces.push(segment(*points.last().unwrap(), points[0]));
             }
             let mut jumps: Vec<(f64, i32)> = (0..(rng.f64() * 4.0) as usize)
                 .map(|_| (rng.coordinate(snap), if rng.f64() < 0.5 { 1 } else { -1 }))
@@ -595,8 +702,7 @@ mod tests {
             jumps.sort_by(|a, b| a.0.total_cmp(&b.0));
             let k = (rng.f64() * 5.0) as i32 - 2;
             for rule in [FillRule::NonZero, FillRule::EvenOdd] {
-                let got = sweep.area(&pieces, &jumps, k, rule);
-                let want = slabs(&pieces, &jumps, k, rule);
+                let (got, want) = both(&mut sweep, &pieces, &jumps, k, rule);
                 let d = (got - want).abs();
                 assert!(
                     d <= 1e-13 * (1.0 + n as f64 / 40.0),
@@ -618,15 +724,14 @@ mod tests {
             for i in 0..m {
                 let t = std::f64::consts::PI * (i as f64 + 0.5) / m as f64;
                 let (dx, dy) = (0.35 * t.cos(), 0.35 * t.sin());
-                pieces.extend(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
+                pieces.push(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
                 // A copy in the same direction, and one the other way.
-                pieces.extend(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
-                pieces.extend(segment([c[0] + dx, c[1] + dy], [c[0] - dx, c[1] - dy]));
+                pieces.push(segment([c[0] - dx, c[1] - dy], [c[0] + dx, c[1] + dy]));
+                pieces.push(segment([c[0] + dx, c[1] + dy], [c[0] - dx, c[1] - dy]));
             }
             for rule in [FillRule::NonZero, FillRule::EvenOdd] {
                 for k in -1..=1 {
-                    let got = sweep.area(&pieces, &[], k, rule);
-                    let want = slabs(&pieces, &[], k, rule);
+                    let (got, want) = both(&mut sweep, &pieces, &[], k, rule);
                     assert!(
                         (got - want).abs() <= 1e-13,
                         "m {m} {rule:?} k {k}: {got} vs {want}"

@@ -47,10 +47,13 @@ pub use exact::ExactEngine;
 pub use point::PointEngine;
 pub use supersample::{Filter, Pattern, SupersampleEngine};
 
+use crate::budget::Budget;
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::geometry::{FillRule, Line, Primitive, PrimitiveKind};
+use crate::Error;
 use std::ops::Range;
+use std::sync::Arc;
 
 /// One region to fill: its device-space segments clipped to the canvas, the fill rule, and
 /// the rows to produce.
@@ -187,6 +190,21 @@ pub trait CoverageEngine: Send + Sync {
     fn fill_primitive(&mut self, region: &PrimitiveRegion, out: &mut Coverage) {
         let _ = (region, out);
         unreachable!("{} claims no primitive", self.name())
+    }
+
+    /// Charge the engine's scratch buffers that the input can inflate (beyond the segments
+    /// and the coverage, which the pipeline charges) to `budget`, the render's, before they
+    /// grow. The default ignores it: for engines whose scratch is bounded by what the
+    /// pipeline already charges.
+    fn set_budget(&mut self, budget: Arc<Budget>) {
+        let _ = budget;
+    }
+
+    /// The budget's refusal, if a buffer could not grow during a fill since the last call:
+    /// that fill stopped early, its coverage is incomplete, and the render must fail with
+    /// this error ([`Error::Budget`]). Always `None` without [`CoverageEngine::set_budget`].
+    fn take_refusal(&mut self) -> Option<Error> {
+        None
     }
 
     /// Build the engine's read-only tables now, so that [`CoverageEngine::fork`] shares

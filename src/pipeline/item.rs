@@ -60,10 +60,12 @@ pub(crate) struct Scratch {
 
 impl Scratch {
     /// A fresh copy of `engine` and empty buffers for a `width × height` canvas, whose
-    /// segment buffer is charged to `budget`.
+    /// segment buffer and engine scratch are charged to `budget`.
     pub fn new(engine: &dyn CoverageEngine, width: u32, height: u32, budget: &Arc<Budget>) -> Self {
+        let mut engine = engine.fork();
+        engine.set_budget(budget.clone());
         Scratch {
-            engine: engine.fork(),
+            engine,
             edges: Edges::with_budget(width, height, budget.clone()),
             coverage: Coverage::default(),
         }
@@ -159,7 +161,7 @@ impl Prepared {
                 height,
                 rows: bands.rows_of_all(&self.bands),
             };
-            return self.keep_coverage(budget, |out| engine.fill_primitive(&region, out));
+            return self.keep_coverage(budget, engine, |e, out| e.fill_primitive(&region, out));
         }
         let canvas = DVec2::new(width as f64, height as f64);
         let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
@@ -187,17 +189,27 @@ impl Prepared {
             self.rule,
             bands.rows_of_all(&self.bands),
         );
-        self.keep_coverage(budget, |out| engine.fill(&region, out))
+        self.keep_coverage(budget, engine, |e, out| e.fill(&region, out))
     }
 
-    /// Keep the coverage `fill` makes, charging its buffers' growth to `budget`.
-    fn keep_coverage(&mut self, budget: &Budget, fill: impl FnOnce(&mut Coverage)) -> Result<()> {
+    /// Keep the coverage `fill` makes with `engine`, charging its buffers' growth to
+    /// `budget`; the engine's own refusal (see [`CoverageEngine::take_refusal`]) fails it.
+    fn keep_coverage(
+        &mut self,
+        budget: &Budget,
+        engine: &mut dyn CoverageEngine,
+        fill: impl FnOnce(&mut dyn CoverageEngine, &mut Coverage),
+    ) -> Result<()> {
         let held = |c: &Coverage| {
             c.cells.capacity() * size_of::<crate::Cell>()
                 + c.spans.capacity() * size_of::<crate::Span>()
         };
         let before = held(&self.early);
-        fill(&mut self.early);
+        fill(&mut *engine, &mut self.early);
+        if let Some(refusal) = engine.take_refusal() {
+            self.clear();
+            return Err(refusal);
+        }
         let after = held(&self.early);
         if after > before {
             if let Err(refusal) =
@@ -264,6 +276,7 @@ impl Prepared {
     /// filed segments, into `out`; nothing unless it holds filed segments (when it holds
     /// coverage, [`Prepared::covered`] gives that). Engines give the same value to a pixel
     /// whatever rows they are asked for, so this gives what one call for all bands would.
+    /// The engine's refusal (see [`CoverageEngine::take_refusal`]) is the error.
     pub fn band_coverage(
         &self,
         b: u32,
@@ -271,10 +284,10 @@ impl Prepared {
         width: u32,
         engine: &mut dyn CoverageEngine,
         out: &mut Coverage,
-    ) {
+    ) -> Result<()> {
         let Held::Filed { extent } = self.held else {
             out.clear();
-            return;
+            return Ok(());
         };
         let i = (b - self.bands.start) as usize;
         let lines = &self.filed[self.starts[i] as usize..self.starts[i + 1] as usize];
@@ -283,6 +296,7 @@ impl Prepared {
             &FillRegion::part(lines, Some(extent), width, bands.height, self.rule, rows),
             out,
         );
+        engine.take_refusal().map_or(Ok(()), Err)
     }
 }
 

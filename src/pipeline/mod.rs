@@ -201,7 +201,7 @@ fn render_bands(
                     Some(early) => compositor.fill(early, item.color)?,
                     None => {
                         let out = &mut scratch.coverage;
-                        item.band_coverage(b, &bands, w, &mut *scratch.engine, out);
+                        item.band_coverage(b, &bands, w, &mut *scratch.engine, out)?;
                         compositor.fill(out, item.color)?;
                     }
                 },

@@ -1,12 +1,19 @@
-//! The render's memory budget (`RenderOptions::max_memory`): the canvas, group layers and
-//! flattened segments are charged before they are allocated, a refusal is
-//! [`Error::Budget`] on any number of threads, and group layers cost the bands a group
-//! draws in, not the canvas.
+//! The render's memory budget (`RenderOptions::max_memory`): the canvas, group layers,
+//! flattened segments and the exact engine's pieces and resolve buffers are charged before
+//! they are allocated, a refusal is [`Error::Budget`] on any number of threads (one
+//! `error:` line and exit status 1 from the command line, quickly and within the budget),
+//! and group layers cost the bands a group draws in, not the canvas.
 
-use prefilter::pipeline::render_with_engine;
+use crate::support::run;
+use prefilter::edges::Edges;
+use prefilter::engine::FillRegion;
+use prefilter::pipeline::{coverage_map, render_with_engine};
 use prefilter::{
-    Color, Error, ExactEngine, FillRule, Group, Method, Node, Path, RenderOptions, Scene, Shape,
+    Budget, Color, Coverage, CoverageEngine, Error, ExactEngine, FillRule, Group, Method, Node,
+    Path, RenderOptions, Scene, Shape,
 };
+use std::sync::Arc;
+use std::time::Duration;
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -166,4 +173,171 @@ fn group_layers_cost_the_bands_they_draw_in_not_the_canvas() {
         "a group layer",
         "20 band layers of 4 MiB in 20 MiB",
     );
+}
+
+/// Width of the canvas the segments cross, and their number: `SEGMENTS` segments from one
+/// side of it to the other and back, each 0.001 px lower, all in rows 10–30 (one band). The
+/// exact engine cuts each into a piece per column: 1.6·10⁸ pieces, over 5 GB, from a path
+/// of a few bytes a segment.
+const ACROSS: f64 = 8192.0;
+const SEGMENTS: usize = 20_000;
+
+/// The path of [`ACROSS`] (closed: the last segment comes back to x = 0).
+fn across_the_canvas() -> Path {
+    let mut path = Path::new();
+    let mut y = 10.0;
+    path.move_to(0.0, y);
+    for i in 0..SEGMENTS {
+        y += 0.001;
+        path.line_to(if i % 2 == 0 { ACROSS } else { 0.0 }, y);
+    }
+    path.close();
+    path
+}
+
+/// The same path as an SVG file: 15 bytes a segment (x scaled by 1024 on the way).
+fn across_the_canvas_svg() -> String {
+    let d: String = (0..SEGMENTS / 2).map(|_| "l8 .001l-8 .001").collect();
+    format!(
+        "<svg xmlns='http://www.w3.org/2000/svg' width='{ACROSS}' height='64'>\
+         <path transform='scale(1024 1)' d='M0 10{d}z'/></svg>"
+    )
+}
+
+#[test]
+fn pieces_across_the_canvas_are_refused_on_every_pool() {
+    let mut scene = Scene::new(ACROSS, 64.0);
+    scene.push(Shape::fill(
+        across_the_canvas(),
+        FillRule::NonZero,
+        Color::BLACK,
+    ));
+    for max_memory in [64 << 20, prefilter::DEFAULT_MAX_MEMORY] {
+        let options = RenderOptions {
+            max_memory,
+            ..RenderOptions::default()
+        };
+        assert_refused(
+            render_with_engine(&scene, &mut ExactEngine::new(), &options),
+            "the exact engine's pixel",
+            &format!("one thread, {max_memory} bytes"),
+        );
+        for threads in [1, 2, 4] {
+            let result =
+                pool(threads).install(|| prefilter::render(&scene, &Method::exact(), &options));
+            assert_refused(
+                result,
+                "the exact engine's pixel",
+                &format!("{threads} threads, {max_memory} bytes"),
+            );
+        }
+    }
+}
+
+#[test]
+fn pieces_across_the_canvas_exit_1_quickly_within_the_budget() {
+    let dir = run::scratch("render-budget", "across");
+    let input = dir.join("across.svg");
+    let svg = across_the_canvas_svg();
+    assert!(svg.len() < 200_000, "{} bytes", svg.len());
+    std::fs::write(&input, &svg).unwrap();
+    let out = dir.join("out.npy");
+    // The default budget (2 GiB) and a small one; the peak is what the budget allows plus
+    // the program and the file (the run's address space is limited to 4 GiB besides).
+    for (extra, limit_mib) in [
+        (&[][..], 2048 + 256),
+        (&["--max-memory", "64000000"][..], 256),
+    ] {
+        let r = run::render(&input, &out, extra);
+        let what = format!(
+            "{extra:?}: {} ms, peak {:?} KiB",
+            r.elapsed.as_millis(),
+            r.peak_kib
+        );
+        let lines = r.stderr_lines();
+        assert_eq!(r.status, Some(1), "{what}: stderr {:?}", r.stderr);
+        assert_eq!(lines.len(), 1, "{what}: stderr {:?}", r.stderr);
+        assert!(
+            lines[0].starts_with("error: ")
+                && lines[0].contains("memory budget")
+                && lines[0].contains("the exact engine's pixel")
+                && lines[0].contains("--max-memory"),
+            "{what}: {}",
+            lines[0]
+        );
+        assert!(!out.exists(), "{what}: output left behind");
+        assert!(r.elapsed < Duration::from_secs(10), "{what}: too slow");
+        if let Some(kib) = r.peak_kib {
+            assert!(kib < limit_mib << 10, "{what}: peak over {limit_mib} MiB");
+        }
+        println!("{what}");
+    }
+}
+
+/// A self-intersecting star of 101 points on a 24 × 24 canvas: many pixels go to the exact
+/// resolve, several with dozens of pieces.
+fn star() -> Path {
+    let mut path = Path::new();
+    let (n, step) = (101, 50);
+    for i in 0..n {
+        let a = std::f64::consts::TAU * (i * step % n) as f64 / n as f64;
+        let (x, y) = (12.0 + 11.0 * a.cos(), 12.0 + 11.0 * a.sin());
+        if i == 0 {
+            path.move_to(x, y);
+        } else {
+            path.line_to(x, y);
+        }
+    }
+    path.close();
+    path
+}
+
+#[test]
+fn the_engine_budget_changes_no_pixel_of_a_scene_that_fits() {
+    // The engine without a budget (coverage_map) against the render, whose engines charge
+    // the render's budget: the default one, and one that leaves 1 MiB past the canvas.
+    for rule in [FillRule::NonZero, FillRule::EvenOdd] {
+        let want = coverage_map(&mut ExactEngine::new(), &star(), rule, 24, 24, 0.01);
+        let mut scene = Scene::new(24.0, 24.0);
+        scene.push(Shape::fill(star(), rule, Color::BLACK));
+        for max_memory in [prefilter::DEFAULT_MAX_MEMORY, 24 * 24 * 16 + (1 << 20)] {
+            let options = RenderOptions {
+                max_memory,
+                ..RenderOptions::default()
+            };
+            let image = prefilter::render(&scene, &Method::exact(), &options).unwrap();
+            for (i, w) in want.iter().enumerate() {
+                let got = image.pixel((i % 24) as u32, (i / 24) as u32)[3];
+                assert_eq!(got, *w as f32, "{rule:?}, {max_memory} bytes: pixel {i}");
+            }
+        }
+    }
+}
+
+#[test]
+fn the_exact_engine_charges_what_it_keeps_and_hands_over_a_refusal_once() {
+    // One fill of the star: what the engine charged is at least its pieces (a few hundred
+    // of 32 bytes), and a budget of less than that is refused, once.
+    let mut edges = Edges::new(24, 24);
+    prefilter::flatten(&star(), 0.01, &mut edges);
+    let region = FillRegion::whole(&edges, FillRule::NonZero);
+    let mut out = Coverage::default();
+    let budget = Arc::new(Budget::unlimited());
+    let mut engine = ExactEngine::new();
+    engine.set_budget(budget.clone());
+    engine.fill(&region, &mut out);
+    assert!(engine.take_refusal().is_none());
+    let charged = budget.used();
+    assert!(
+        charged >= 32 * edges.lines().len() as u64,
+        "{charged} bytes"
+    );
+    let mut tight = ExactEngine::new();
+    tight.set_budget(Arc::new(Budget::new(charged / 2)));
+    tight.fill(&region, &mut out);
+    match tight.take_refusal() {
+        Some(Error::Budget(m)) => assert!(m.contains("the exact"), "{m}"),
+        other => panic!("expected a budget refusal, got {other:?}"),
+    }
+    assert!(tight.take_refusal().is_none(), "handed over twice");
 }

@@ -15,6 +15,7 @@
 //!
 //! No allocation once its buffers have grown.
 
+use super::charges::{growth, reserve, target};
 use std::cmp::Ordering;
 
 /// Short lists, and lists of few runs in order, go to the standard library's stable sort (a
@@ -29,9 +30,26 @@ pub(super) struct Heights {
     placed: Vec<(f64, u32)>,
     /// Per bucket: its count, then where it ends in `placed`.
     ends: Vec<u32>,
+    /// The most items the standard library's merge sort was charged for: it allocates up
+    /// to one buffer of the items while it runs.
+    merge: usize,
 }
 
 impl Heights {
+    /// The bytes the buffers must grow by to sort `n` items, the merge sort's included.
+    pub(super) fn growth(&self, n: usize) -> u64 {
+        growth::<(f64, u32)>(self.placed.capacity(), n)
+            + growth::<u32>(self.ends.capacity(), n)
+            + growth::<(f64, u32)>(self.merge, n)
+    }
+
+    /// Room for `n` items (after [`Self::growth`] was charged).
+    pub(super) fn reserve(&mut self, n: usize) {
+        reserve(&mut self.placed, n);
+        reserve(&mut self.ends, n);
+        self.merge = target(self.merge, n);
+    }
+
     /// Sort `items` by their height `.0` in the order of [`f64::total_cmp`], keeping the order
     /// of equal heights.
     pub(super) fn sort(&mut self, items: &mut Vec<(f64, u32)>) {

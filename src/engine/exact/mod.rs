@@ -32,10 +32,16 @@
 //! the band asked for, are never visited (a segment that starts above the band is entered at
 //! the band's first row, at the very point the walk would have reached row by row).
 //!
+//! **Budget**: the pieces, the visits and the resolve's buffers grow with the input (a
+//! segment across the canvas makes a piece per column), so each growth is charged to the
+//! render's budget before it is made ([`charges`]); a refusal stops the fill and is handed
+//! to the pipeline ([`CoverageEngine::take_refusal`]).
+//!
 //! **Rectangles** (the [`PrimitiveKind::Rect`] primitive) need no walk: the area of
 //! `[x₀, x₁] × [y₀, y₁]` inside a pixel is the product of the two overlaps (see [`rect`]).
 
 mod chains;
+mod charges;
 mod heights;
 mod order;
 mod rect;
@@ -43,10 +49,18 @@ mod resolve;
 mod sweep;
 
 use super::{CoverageEngine, FillRegion, PrimitiveRegion};
+use crate::budget::Budget;
 use crate::coverage::{Cell, Coverage, Span};
 use crate::geometry::{x_at, y_at, FillRule, Line, Primitive, PrimitiveKind};
+use crate::Error;
+use charges::Charges;
 use glam::DVec2;
 use resolve::Resolver;
+use std::sync::Arc;
+
+/// What the walk's buffers are called in a refusal.
+const PIECES: &str = "the exact engine's pixel pieces";
+const VISITS: &str = "the exact engine's pixel visits";
 
 /// Exact box-filter coverage (see the module documentation).
 #[derive(Debug, Default)]
@@ -56,6 +70,8 @@ pub struct ExactEngine {
     /// Pieces of every visit, in local pixel coordinates `[x0, y0, x1, y1]`.
     pieces: Vec<[f64; 4]>,
     resolver: Resolver,
+    /// The budget `rows` and `pieces` are charged to.
+    charges: Charges,
 }
 
 /// A maximal run of joined pieces inside one pixel.
@@ -109,6 +125,17 @@ impl CoverageEngine for ExactEngine {
         Box::new(ExactEngine::new())
     }
 
+    fn set_budget(&mut self, budget: Arc<Budget>) {
+        self.resolver.set_budget(budget.clone());
+        self.charges.set_budget(budget);
+    }
+
+    fn take_refusal(&mut self) -> Option<Error> {
+        let walk = self.charges.take_refusal();
+        let resolve = self.resolver.take_refusal();
+        walk.or(resolve)
+    }
+
     fn claims(&self, kind: PrimitiveKind) -> bool {
         kind == PrimitiveKind::Rect
     }
@@ -137,6 +164,10 @@ impl CoverageEngine for ExactEngine {
         }
         let n_rows = (end_row - first_row) as usize;
         if self.rows.len() < n_rows {
+            let more = n_rows - self.rows.len();
+            if !self.charges.grow(&mut self.rows, more, VISITS) {
+                return;
+            }
             self.rows.resize_with(n_rows, Vec::new);
         }
         self.pieces.clear();
@@ -144,6 +175,9 @@ impl CoverageEngine for ExactEngine {
         let mut walk = Walk {
             rows: &mut self.rows[..n_rows],
             pieces: &mut self.pieces,
+            charges: &mut self.charges,
+            lines: region.lines(),
+            next_line: 0,
             first_row,
             end_row,
             width: region.width,
@@ -152,11 +186,17 @@ impl CoverageEngine for ExactEngine {
             contour_end: DVec2::NAN,
             contour_start: None,
         };
-        for line in region.lines() {
+        for (i, line) in region.lines().iter().enumerate() {
+            walk.next_line = i + 1;
             walk.line(line);
         }
         walk.close_contour();
         walk.flush();
+        if self.charges.refused() {
+            // The fill stopped: its coverage is incomplete, and the render fails.
+            self.rows[..n_rows].iter_mut().for_each(Vec::clear);
+            return;
+        }
 
         for (i, visits) in self.rows[..n_rows].iter_mut().enumerate() {
             if visits.is_empty() {
@@ -176,6 +216,42 @@ impl CoverageEngine for ExactEngine {
             visits.clear();
         }
     }
+}
+
+/// Pieces past which the walk charges what the rest of its segments need at least.
+const LARGE: usize = 1 << 20;
+
+/// A lower bound of the pieces the walk cuts `lines` into in rows `first..end`. The part of a
+/// segment in those rows that spans x from `lo` to `hi > lo` has a piece of positive length
+/// in every column from `⌊lo⌋` to `⌈hi⌉ − 1`: at least `⌈hi⌉ − ⌊lo⌋` pieces. The part's ends
+/// are found as the walk finds them (`x_at` of the segment's own end points at the rows'
+/// edges). Vertical parts, and parts that only touch the rows, count none.
+fn least_pieces(lines: &[Line], first: u32, end: u32) -> usize {
+    let (first, end) = (first as f64, end as f64);
+    let mut least = 0;
+    for l in lines {
+        let (top, bottom) = if l.p0.y <= l.p1.y {
+            (l.p0, l.p1)
+        } else {
+            (l.p1, l.p0)
+        };
+        if bottom.y <= first || top.y >= end {
+            continue;
+        }
+        let lo_hi = |a: f64, b: f64| if a <= b { (a, b) } else { (b, a) };
+        let (mut x_top, mut x_bottom) = (top.x, bottom.x);
+        if top.y < first {
+            x_top = x_at(l.p0, l.p1, first);
+        }
+        if bottom.y > end {
+            x_bottom = x_at(l.p0, l.p1, end);
+        }
+        let (lo, hi) = lo_hi(x_top, x_bottom);
+        if lo < hi {
+            least += (ceil(hi) - floor(lo)) as usize;
+        }
+    }
+    least
 }
 
 /// Past this many pieces in a pixel the proofs of [`chains`], which test pairs of pieces
@@ -273,6 +349,10 @@ fn fold_winding(m: f64, rule: FillRule) -> f64 {
 struct Walk<'a> {
     rows: &'a mut [Vec<Visit>],
     pieces: &'a mut Vec<[f64; 4]>,
+    charges: &'a mut Charges,
+    /// The region's segments, and the index of the one after the segment being cut.
+    lines: &'a [Line],
+    next_line: usize,
     /// The rows `first_row..end_row` being rasterised.
     first_row: u32,
     end_row: u32,
@@ -296,6 +376,9 @@ impl Walk<'_> {
             self.close_contour();
         }
         self.contour_end = p1;
+        if !self.room() {
+            return;
+        }
         // Most segments are shorter than a pixel: one that continues the last piece and
         // stays in its pixel extends that visit. (A piece along the pixel's bottom or right
         // side may land here rather than in the next pixel; it changes neither the area nor
@@ -388,9 +471,32 @@ impl Walk<'_> {
         }
     }
 
+    /// Whether `pieces` has room for one more, grown (and charged) if need be.
+    #[inline(always)]
+    fn room(&mut self) -> bool {
+        self.pieces.len() < self.pieces.capacity() || self.grow_pieces()
+    }
+
+    /// Grow `pieces` (doubling), charged first. Past [`LARGE`] pieces, at least to what the
+    /// segments not yet cut will add ([`least_pieces`]): an input that makes more pieces than
+    /// the budget allows is refused once that many are made, not after walking up to the
+    /// budget.
+    #[cold]
+    fn grow_pieces(&mut self) -> bool {
+        if self.charges.refused() {
+            return false;
+        }
+        let mut more = 1;
+        if self.pieces.capacity() >= LARGE {
+            let rest = &self.lines[self.next_line.min(self.lines.len())..];
+            more = more.max(least_pieces(rest, self.first_row, self.end_row));
+        }
+        self.charges.grow(self.pieces, more, PIECES)
+    }
+
     /// Add the piece `a → b` (device coordinates) inside pixel `(col, row)`.
     fn piece(&mut self, col: i64, row: u32, a: DVec2, b: DVec2) {
-        if a == b {
+        if a == b || !self.room() {
             return;
         }
         if col < 0 || col >= self.width as i64 {
@@ -443,6 +549,10 @@ impl Walk<'_> {
         let Some(i) = bucket.iter().rposition(|v| v.first == first) else {
             return;
         };
+        let more = (bucket[i].end - bucket[i].first) as usize;
+        if !self.charges.grow(self.pieces, more, PIECES) {
+            return;
+        }
         let head = bucket.swap_remove(i);
         self.pieces
             .extend_from_within(head.first as usize..head.end as usize);
@@ -455,7 +565,10 @@ impl Walk<'_> {
     /// File the current visit under its row.
     fn flush(&mut self) {
         if let Some((row, visit)) = self.current.take() {
-            self.rows[(row - self.first_row) as usize].push(visit);
+            let bucket = &mut self.rows[(row - self.first_row) as usize];
+            if bucket.len() < bucket.capacity() || self.charges.grow(bucket, 1, VISITS) {
+                bucket.push(visit);
+            }
         }
     }
 }
@@ -471,4 +584,59 @@ fn floor(v: f64) -> i64 {
 fn ceil(v: f64) -> i64 {
     let t = v as i64;
     t + ((t as f64) < v) as i64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The walk makes at least [`least_pieces`] pieces, for random segments (long, short,
+    /// axis-aligned, on pixel edges) in random bands of rows, and exactly that many for
+    /// segments that cross the canvas inside one row.
+    #[test]
+    fn least_pieces_is_a_lower_bound_of_the_walk() {
+        let mut state = 0x853C_49E6_748F_EA9Bu64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (w, h) = (64u32, 48u32);
+        let mut engine = ExactEngine::new();
+        let mut out = Coverage::default();
+        for case in 0..400 {
+            let mut point = |snap: bool| {
+                let (x, y) = (next() * w as f64, next() * h as f64);
+                if snap {
+                    DVec2::new(x.round(), y.round())
+                } else {
+                    DVec2::new(x, y)
+                }
+            };
+            let n = 1 + case % 13;
+            let pts: Vec<DVec2> = (0..n).map(|i| point((case + i) % 3 == 0)).collect();
+            let lines: Vec<Line> = (0..n)
+                .map(|i| Line::new(pts[i], pts[(i + 1) % n]))
+                .collect();
+            let a = (next() * h as f64) as u32;
+            let b = (a + 1 + (next() * 20.0) as u32).min(h);
+            let region = FillRegion::new(&lines, w, h, FillRule::NonZero).with_rows(a..b);
+            engine.fill(&region, &mut out);
+            let least = least_pieces(&lines, a, b);
+            assert!(
+                engine.pieces.len() >= least,
+                "case {case}: {} pieces, bound {least}",
+                engine.pieces.len()
+            );
+        }
+        // Across the canvas within row 5, there and back: a piece per column each way, and
+        // the first one copied once more where the contour closes (see `close_contour`).
+        let (p, q) = (DVec2::new(0.0, 5.25), DVec2::new(w as f64, 5.75));
+        let lines = [Line::new(p, q), Line::new(q, p)];
+        let region = FillRegion::new(&lines, w, h, FillRule::NonZero);
+        engine.fill(&region, &mut out);
+        assert_eq!(least_pieces(&lines, 0, h), 2 * w as usize);
+        assert_eq!(engine.pieces.len(), 2 * w as usize + 1);
+    }
 }

@@ -19,6 +19,7 @@
 //! [`OrderedList::insert_after`] and [`OrderedList::remove`], for any order of operations;
 //! O(n) once for building the tree.
 
+use super::charges::{growth, reserve};
 use std::ops::{Index, IndexMut};
 
 /// No slot: past the right end of the list, or an empty link.
@@ -43,6 +44,8 @@ pub(super) struct OrderedList<T> {
     nodes: Vec<Node<T>>,
     /// Slots taken out of the list, to be handed out again.
     free: Vec<u32>,
+    /// Working memory of [`Self::build_tree`].
+    spine: Vec<u32>,
     root: u32,
     /// Whether the tree mirrors the list (else it is built at the next search).
     tree: bool,
@@ -53,6 +56,7 @@ impl<T> Default for OrderedList<T> {
         OrderedList {
             nodes: Vec::new(),
             free: Vec::new(),
+            spine: Vec::new(),
             root: NIL,
             tree: false,
         }
@@ -67,6 +71,21 @@ impl<T: Copy> OrderedList<T> {
         self.nodes.push(Node::new(head));
         self.root = NIL;
         self.tree = false;
+    }
+
+    /// The bytes the buffers must grow by to hold `slots` slots (see [`Self::reserve`]).
+    pub(super) fn growth(&self, slots: usize) -> u64 {
+        growth::<Node<T>>(self.nodes.capacity(), slots)
+            + growth::<u32>(self.free.capacity(), slots)
+            + growth::<u32>(self.spine.capacity(), slots)
+    }
+
+    /// Room for `slots` slots, so that no operation allocates while at most that many are
+    /// handed out.
+    pub(super) fn reserve(&mut self, slots: usize) {
+        reserve(&mut self.nodes, slots);
+        reserve(&mut self.free, slots);
+        reserve(&mut self.spine, slots);
     }
 
     #[inline]
@@ -106,7 +125,8 @@ impl<T: Copy> OrderedList<T> {
         }
         self.tree = true;
         self.root = NIL;
-        let mut spine: Vec<u32> = Vec::new();
+        let mut spine = std::mem::take(&mut self.spine);
+        spine.clear();
         let mut s = self.next(HEAD);
         while s != NIL {
             let mut below = NIL;
@@ -130,6 +150,7 @@ impl<T: Copy> OrderedList<T> {
             spine.push(s);
             s = self.next(s);
         }
+        self.spine = spine;
     }
 
     /// Put a new slot holding `value` right after `pred` (which may be [`HEAD`]), and return

@@ -22,9 +22,12 @@
 //! for n pieces and k crossings between them, exact up to f64 rounding; only pixels that need
 //! it get here.
 
-use super::sweep::Sweep;
+use super::sweep::{Sweep, RESOLVE};
+use crate::budget::Budget;
 use crate::scene::FillRule;
+use crate::Error;
 use std::ops::Range;
+use std::sync::Arc;
 
 /// Scratch buffers for [`Resolver::coverage`].
 #[derive(Debug, Default)]
@@ -34,13 +37,23 @@ pub(super) struct Resolver {
 }
 
 impl Resolver {
+    /// Charge the buffers to `budget` (see [`super::charges`]).
+    pub(super) fn set_budget(&mut self, budget: Arc<Budget>) {
+        self.sweep.charges.set_budget(budget);
+    }
+
+    pub(super) fn take_refusal(&mut self) -> Option<Error> {
+        self.sweep.charges.take_refusal()
+    }
+
     /// Exact coverage of a pixel with pieces `raw[r]` for each range `r` of `here` (local
     /// coordinates), given the pieces of its left neighbour `left` (empty when that pixel has
-    /// none) and the mean winding `carry` along its left side.
+    /// none) and the mean winding `carry` along its left side. 0 once the budget refused a
+    /// buffer (the render fails then).
     pub(super) fn coverage<'a>(
         &mut self,
         raw: &[[f64; 4]],
-        here: impl Iterator<Item = Range<usize>>,
+        here: impl Iterator<Item = Range<usize>> + Clone,
         left: impl Iterator<Item = &'a [f64; 4]>,
         carry: f64,
         rule: FillRule,
@@ -50,11 +63,14 @@ impl Resolver {
         // Every piece of the left neighbour that reaches the shared side crosses the line
         // just left of this pixel, horizontal ones included.
         for p in left {
-            if p[0] == 1.0 {
-                jumps.push((p[1], 1));
-            }
-            if p[2] == 1.0 {
-                jumps.push((p[3], -1));
+            for (x, y, step) in [(p[0], p[1], 1), (p[2], p[3], -1)] {
+                if x != 1.0 {
+                    continue;
+                }
+                if jumps.len() == jumps.capacity() && !sweep.charges.grow(jumps, 1, RESOLVE) {
+                    return 0.0;
+                }
+                jumps.push((y, step));
             }
         }
         let k = (carry

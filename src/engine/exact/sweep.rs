@@ -81,6 +81,7 @@
 //! the wrong order only while their x positions differ by rounding; a gap's area is off by a
 //! few ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
 
+use super::charges::{growth, reserve, Charges};
 use super::heights::Heights;
 use super::order::{OrderedList, HEAD, NIL};
 use crate::scene::FillRule;
@@ -198,9 +199,14 @@ struct Gap {
     derived: u32,
 }
 
+/// What the resolve's buffers are called in a refusal.
+pub(super) const RESOLVE: &str = "the exact resolve's buffers";
+
 /// Scratch buffers for [`Sweep::area`].
 #[derive(Debug, Default)]
 pub(super) struct Sweep {
+    /// The budget the buffers are charged to.
+    pub charges: Charges,
     /// The active list; each slot holds a [`Gap`]. Slot [`HEAD`] is the pixel's left side; a
     /// piece takes a slot when it starts (or the slot of a piece that ends where it starts).
     list: OrderedList<Gap>,
@@ -229,11 +235,14 @@ impl Sweep {
     pub(super) fn area(
         &mut self,
         raw: &[[f64; 4]],
-        chains: impl Iterator<Item = Range<usize>>,
+        chains: impl Iterator<Item = Range<usize>> + Clone,
         jumps: &[(f64, i32)],
         k: i32,
         rule: FillRule,
     ) -> f64 {
+        if !self.make_room(chains.clone().map(|r| r.len()).sum()) {
+            return 0.0;
+        }
         // The pieces in the order they start, and their ends in order: sorted by height, ties
         // kept in the order they come (along their chains, so pieces that meet at a vertex
         // come together and the sweep visits its memory mostly in order). Oriented while
@@ -261,6 +270,31 @@ impl Sweep {
         let area = self.sweep(&sorted, jumps, k, rule);
         self.pieces = sorted;
         area
+    }
+
+    /// Room in every buffer for a pixel of `n` pieces, charged first (the crossings excepted:
+    /// they grow as they are found). False when the budget refuses.
+    fn make_room(&mut self, n: usize) -> bool {
+        let bytes = growth::<(f64, u32)>(self.ends.capacity(), n)
+            + growth::<Segment>(self.pieces.capacity(), n)
+            + growth::<u32>(self.slot.capacity(), n)
+            + growth::<(u32, u32)>(self.leaving.capacity(), n)
+            + growth::<u32>(self.touched.capacity(), n + 1)
+            + growth::<(f64, u32)>(self.by_x.capacity(), n + 1)
+            + self.heights.growth(n)
+            + self.list.growth(n + 1);
+        if !self.charges.charge(RESOLVE, bytes) {
+            return false;
+        }
+        reserve(&mut self.ends, n);
+        reserve(&mut self.pieces, n);
+        reserve(&mut self.slot, n);
+        reserve(&mut self.leaving, n);
+        reserve(&mut self.touched, n + 1);
+        reserve(&mut self.by_x, n + 1);
+        self.heights.reserve(n);
+        self.list.reserve(n + 1);
+        true
     }
 
     /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
@@ -567,6 +601,19 @@ impl Sweep {
         } else {
             top
         };
+        let (len, cap) = (self.crossings.len(), self.crossings.capacity());
+        if len == cap {
+            // Crossings are found as the sweep goes: each growth charged first. Once refused,
+            // no more are queued (the area is wrong, and the render fails).
+            if !self.charges.charge(
+                "the exact resolve's crossings",
+                growth::<Crossing>(cap, len + 1),
+            ) {
+                return;
+            }
+            self.crossings
+                .reserve_exact(super::charges::target(cap, len + 1) - len);
+        }
         self.crossings.push(Crossing {
             y: at.clamp(y, end),
             a,

@@ -476,9 +476,8 @@ impl Scratch {
             return;
         }
         self.centre.active.start(ends());
-        touched_runs(lines, w, h, kernel.dilate, &mut self.touched);
         // Only the requested rows are written.
-        self.touched.retain(|t| rows.contains(&t.0));
+        touched_runs(lines, (w, h), &rows, kernel.dilate, &mut self.touched);
         self.touched.sort_unstable();
         self.pool.extend(self.rows.drain(..));
         self.base = None;
@@ -725,14 +724,24 @@ fn accumulate(
 /// `|p + ½ − q| ≤ r` per axis. If `q` is not an integer, `c = ⌊q⌋` is a touched cell and
 /// `p ∈ (c − ½ − r, c + ½ + r)`, so `|p − c| ≤ ⌈r + ½⌉ − 1 = d`; if `q = c` is an integer,
 /// cells `c − 1` and `c` are both touched and `p` is within `d` of one of them.
-fn touched_runs(lines: &[Line], w: u32, h: u32, d: i64, out: &mut Vec<(u32, u32, u32)>) {
+///
+/// Only runs in `rows` are made, and only cell rows within `d` of them are visited: a
+/// segment down a tall canvas adds the rows of the band asked for, not all of its own.
+fn touched_runs(
+    lines: &[Line],
+    (w, h): (u32, u32),
+    rows: &std::ops::Range<u32>,
+    d: i64,
+    out: &mut Vec<(u32, u32, u32)>,
+) {
     const PAD: f64 = 1e-9;
     out.clear();
     let (wi, hi) = (w as i64, h as i64);
+    let (first, last) = (rows.start as i64, rows.end as i64 - 1);
     for l in lines {
         let (ymin, ymax) = (l.p0.y.min(l.p1.y), l.p0.y.max(l.p1.y));
-        let r0 = (((ymin - PAD).ceil() as i64) - 1).max(0);
-        let r1 = ((ymax + PAD).floor() as i64).min(hi - 1);
+        let r0 = (((ymin - PAD).ceil() as i64) - 1).max(0).max(first - d);
+        let r1 = ((ymax + PAD).floor() as i64).min(hi - 1).min(last + d);
         for row in r0..=r1 {
             let (xa, xb) = if l.p0.y == l.p1.y {
                 (l.p0.x.min(l.p1.x), l.p0.x.max(l.p1.x))
@@ -751,7 +760,7 @@ fn touched_runs(lines: &[Line], w: u32, h: u32, d: i64, out: &mut Vec<(u32, u32,
             if c0 > c1 {
                 continue;
             }
-            for rr in (row - d).max(0)..=(row + d).min(hi - 1) {
+            for rr in (row - d).max(first)..=(row + d).min(last) {
                 out.push((rr as u32, c0 as u32, c1 as u32 + 1));
             }
         }

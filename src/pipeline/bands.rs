@@ -116,7 +116,7 @@ impl Render<'_> {
                     Some(early) => compositor.fill(early, item.color)?,
                     None => {
                         let out = &mut scratch.coverage;
-                        item.band_coverage(b, &self.bands, self.width, &mut *scratch.engine, out);
+                        item.band_coverage(b, &self.bands, self.width, &mut *scratch.engine, out)?;
                         compositor.fill(out, item.color)?;
                     }
                 },

@@ -39,7 +39,7 @@ impl Image {
         Image {
             width,
             height,
-            data: vec![[0.0; 4]; width as usize * height as usize],
+            data: zeroed_pixels(width as usize * height as usize),
         }
     }
 
@@ -56,6 +56,32 @@ impl Image {
         }
         out
     }
+}
+
+/// `n` transparent pixels. A canvas of megabytes is first touched page by page as items
+/// are drawn: on Linux it asks for transparent huge pages, so that it faults in 2 MiB at a
+/// time rather than 4 KiB (a fault costs microseconds in a virtual machine, and a 1024²
+/// canvas has 4,096 pages of 4 KiB).
+fn zeroed_pixels(n: usize) -> Vec<[f32; 4]> {
+    #[cfg(target_os = "linux")]
+    if n * 16 >= 4 << 20 {
+        let mut v: Vec<[f32; 4]> = Vec::with_capacity(n);
+        let (start, len) = (v.as_mut_ptr() as usize, n * 16);
+        // Whole pages inside the allocation.
+        let page = 4096;
+        let first = start.next_multiple_of(page);
+        let end = (start + len) / page * page;
+        if end > first {
+            // SAFETY: the range lies inside `v`'s own allocation, which nothing else
+            // references; MADV_HUGEPAGE only advises the kernel and changes no contents.
+            unsafe {
+                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+            }
+        }
+        v.resize(n, [0.0; 4]);
+        return v;
+    }
+    vec![[0.0; 4]; n]
 }
 
 /// An axis-aligned rectangle of pixels `x0..x1 × y0..y1` written to in a layer.

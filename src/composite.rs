@@ -328,6 +328,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn canvases_start_transparent_at_every_size() {
+        // Below and above the size that asks for huge pages.
+        for n in [0, 1, 1000, (4 << 20) / 16 - 1, (4 << 20) / 16, 3 << 18] {
+            let v = zeroed_pixels(n);
+            assert_eq!(v.len(), n);
+            assert!(v.iter().all(|p| *p == [0.0; 4]), "{n} pixels");
+        }
+    }
+
+    #[test]
     fn quantise_rounds_like_f32_round() {
         // Every quantisation step and midpoint, and the f32 values just around each.
         for max in [255.0f32, 65535.0] {

@@ -12,7 +12,7 @@ use crate::engine::{
 use crate::geometry::PrimitiveKind;
 use crate::pipeline::{render_parallel, RenderOptions};
 use crate::scene::Scene;
-use crate::scene_methods::{ABuffer, Fxaa, SceneRenderer, Ssaa};
+use crate::scene_methods::{ABuffer, ExactScene, Fxaa, SceneRenderer, Ssaa};
 use crate::{Error, Result};
 use std::fmt;
 use std::sync::Arc;
@@ -39,6 +39,14 @@ pub static REGISTRY: &[Entry] = &[
         summary: "exact box-filter area of every pixel, also under self-overlap (default)",
         examples: &["exact"],
         parse: |args| no_args("exact", args).map(|_| Renderer::engine(ExactEngine::new())),
+    },
+    Entry {
+        name: "exact-scene",
+        syntax: "exact-scene",
+        summary: "exact box-filtered scene: the pixel integral of the composited colour (no \
+                  conflation)",
+        examples: &["exact-scene"],
+        parse: |args| no_args("exact-scene", args).map(|_| Renderer::scene_with(ExactScene)),
     },
     Entry {
         name: "point",
@@ -119,7 +127,7 @@ pub static REGISTRY: &[Entry] = &[
 ];
 
 /// Methods that are planned but not built yet, so that asking for them gives a clear answer.
-const PLANNED: &[&str] = &["exact-scene"];
+const PLANNED: &[&str] = &[];
 
 fn no_args(name: &str, args: &[&str]) -> Result<()> {
     match args {
@@ -337,8 +345,12 @@ mod tests {
         assert!(e.to_string().contains("cannot have 8 samples"), "{e}");
         let e = "abuffer:16".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("abuffer:N:PATTERN"), "{e}");
-        let e = "exact-scene".parse::<Method>().unwrap_err();
-        assert!(e.to_string().contains("not built yet"), "{e}");
+        let e = "exact-scene:4".parse::<Method>().unwrap_err();
+        assert!(e.to_string().contains("no arguments"), "{e}");
+        assert_eq!(
+            "exact-scene".parse::<Method>().unwrap().spec(),
+            "exact-scene"
+        );
         let e = "nonsense".parse::<Method>().unwrap_err();
         assert!(e.to_string().contains("unknown method"), "{e}");
     }
@@ -349,7 +361,7 @@ mod tests {
         assert_eq!(m.filter(), Filter::Cone);
         assert_eq!(Method::exact().filter(), Filter::Box);
         assert_eq!(Method::exact().claims(), vec![PrimitiveKind::Rect]);
-        for spec in ["abuffer:16:rgss", "fxaa", "ssaa:4:box"] {
+        for spec in ["abuffer:16:rgss", "fxaa", "ssaa:4:box", "exact-scene"] {
             assert_eq!(
                 spec.parse::<Method>().unwrap().filter(),
                 Filter::Box,

@@ -1,18 +1,23 @@
 //! Renderers of the whole scene that composite per sample across items, so that shapes
 //! sharing an edge leave no seam (DESIGN.md 3.7): the A-buffer (`abuffer:N:PATTERN`), true
-//! supersampling (`ssaa:N:FILTER[:PATTERN]`) and point sampling followed by FXAA (`fxaa`).
+//! supersampling (`ssaa:N:FILTER[:PATTERN]`), point sampling followed by FXAA (`fxaa`), and
+//! the exact box-filtered scene (`exact-scene`: per pixel, the area of each region of one
+//! covering set times the colour composited there).
 //!
 //! Each item is outlined and flattened once ([`prepare`]); then the bands of the canvas are
 //! composited in parallel, each taking every item in paint order, so the pixels are the same
 //! for any number of threads.
 
 mod abuffer;
+mod exact_scene;
 mod fxaa;
 mod masks;
 mod resolve;
 mod ssaa;
+mod trapezoids;
 
 pub(crate) use abuffer::ABuffer;
+pub(crate) use exact_scene::ExactScene;
 pub use fxaa::{fxaa, Fxaa, FXAA_PRESET};
 pub(crate) use ssaa::Ssaa;
 
@@ -22,7 +27,7 @@ use crate::edges::Edges;
 use crate::engine::Filter;
 use crate::geometry::{flatten, FillRule, Line};
 use crate::pipeline::{canvas_size, device_outline, display_list, Command, RenderOptions};
-use crate::scene::Scene;
+use crate::scene::{Color, Scene};
 use crate::{ColorSpace, Error, Result};
 use glam::DVec2;
 use masks::{MaskSweep, Masks, SampleSet};
@@ -61,6 +66,8 @@ struct Item {
     starts: Vec<u32>,
     first_band: u32,
     rule: FillRule,
+    /// Its colour, as the scene gives it.
+    color: Color,
     /// Premultiplied, in the blending space.
     paint: [f32; 4],
     /// The rows its segments reach.
@@ -134,6 +141,7 @@ fn prepare(
                     starts: Vec::new(),
                     first_band: 0,
                     rule: outline.rule,
+                    color: shape.color,
                     paint: premultiplied(shape.color, options.color_space),
                     rows,
                 };

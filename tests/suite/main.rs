@@ -13,6 +13,7 @@ mod contract;
 mod dense_pixel;
 mod determinism;
 mod exact_reference;
+mod exact_scene;
 mod fuzz_regressions;
 mod hostile_files;
 mod hostile_input;

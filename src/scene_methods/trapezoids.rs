@@ -1,0 +1,392 @@
+//! The exact box-filtered colour of one pixel where two or more items are partial
+//! (DESIGN.md 3.7; Catmull 1978, the visible areas of a pixel).
+//!
+//! Input, in the pixel's local coordinates `[0, 1]²`: the pieces of every partial item (its
+//! segments clipped to the pixel, each oriented top to bottom with its winding `±1`), the
+//! item's mean winding `c` along the pixel's left side (the sum of the covers of its pieces
+//! to the left in the row) and the places where its winding along the left side changes
+//! (the *jumps*, at end points of its pieces on `x = 0`); and the pixel's display list
+//! ([`Op`]), in which a partial item covers or not according to its winding.
+//!
+//! The pixel is cut into slabs in y at every end point of a piece and every crossing of two
+//! pieces. Inside a slab `[y₀, y₁]` of height `h` the pieces are straight and do not cross,
+//! so sorted by x at the slab's middle they bound trapezoids, the one between `x_a` and
+//! `x_b` (at the middle) of area `h · (x_b − x_a)` exactly. Along the left side item `k`
+//! has the winding `W_k + J_k(slab)`, `J_k` the sum of its jumps at or above the slab's top;
+//! `c_k = Σ h · (W_k + J_k)` over the slabs gives the integer `W_k` (rounded: the sum is
+//! exact up to f64 rounding). Walking a slab left to right, passing a piece adds its winding
+//! to its item; the set of covering items (per item: its fill rule on its winding) is
+//! constant in each trapezoid. The areas are summed per covering set; each set's colour is
+//! the display list composited once; the pixel is `Σ area × colour` (in f64). Exact for
+//! solid paints, up to rounding: the areas to a few ulps, the colours as the compositor's
+//! f32 arithmetic.
+//!
+//! Work: `n²` pair tests for the crossings and `S · n` for the slabs (`S ≤ 2n + k + 2`
+//! slabs for `n` pieces and `k` crossings). A pixel whose work would pass
+//! [`MAX_PIXEL_WORK`] is refused with an error naming it, so a dense pixel costs a bounded
+//! time.
+
+use crate::composite::over;
+use crate::geometry::{x_at, FillRule};
+use crate::{Error, Result};
+use glam::DVec2;
+use std::collections::BTreeMap;
+
+/// The most work (pair tests, then active pieces summed over the slabs) one pixel may take.
+pub(crate) const MAX_PIXEL_WORK: u64 = 1 << 27;
+
+/// A piece of a partial item inside the pixel, in local coordinates.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Piece {
+    /// Top end (smaller y).
+    pub top: DVec2,
+    /// Bottom end.
+    pub bottom: DVec2,
+    /// `+1` when the segment goes down, `−1` up, `0` when horizontal (it then only bounds
+    /// slabs).
+    pub wind: i32,
+    /// Index of its item among the pixel's partial items.
+    pub item: u32,
+}
+
+/// A partial item of the pixel.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Partial {
+    pub rule: FillRule,
+    /// Mean winding along the pixel's left side.
+    pub carry: f64,
+}
+
+/// What covers a drawn item has in the pixel.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Cover {
+    /// The same alpha everywhere in the pixel (0 or 1 but for rounding).
+    Constant(f32),
+    /// Partial item `k`: covers where its fill rule holds.
+    Partial(u32),
+}
+
+/// The pixel's display list.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Op {
+    Push,
+    Pop(f32),
+    /// Composite `paint` (premultiplied) through the cover.
+    Draw([f32; 4], Cover),
+}
+
+/// Scratch of the resolve, reused from pixel to pixel.
+#[derive(Debug, Default)]
+pub(crate) struct Resolver {
+    ys: Vec<f64>,
+    /// Jumps `(y, item, Δ)` sorted by y.
+    jumps: Vec<(f64, u32, i32)>,
+    level: Vec<i32>,
+    shift: Vec<f64>,
+    winding: Vec<i32>,
+    active: Vec<(f64, u32)>,
+    set: Vec<u64>,
+    areas: BTreeMap<Vec<u64>, f64>,
+    stack: Vec<[f32; 4]>,
+}
+
+impl Resolver {
+    /// The pixel's colour: `Σ area × colour` (premultiplied, in the blending space).
+    /// `jumps` are `(y, item, Δ)`: item's winding along `x = 0` changes by `Δ` going down
+    /// past `y`. `at` names the pixel in an error.
+    pub fn resolve(
+        &mut self,
+        pieces: &[Piece],
+        items: &[Partial],
+        jumps: &[(f64, u32, i32)],
+        ops: &[Op],
+        at: (u32, u32),
+    ) -> Result<[f32; 4]> {
+        let n = pieces.len() as u64;
+        check_work(n * n, pieces.len(), items.len(), at)?;
+        self.cut(pieces);
+        let slabs = self.ys.len().saturating_sub(1) as u64;
+        check_work(slabs * n, pieces.len(), items.len(), at)?;
+        self.left_windings(items, jumps);
+        self.sweep(pieces, items);
+        Ok(self.colour(ops))
+    }
+
+    /// The slab boundaries: 0, 1, every end point and every crossing of two pieces.
+    fn cut(&mut self, pieces: &[Piece]) {
+        self.ys.clear();
+        self.ys.extend([0.0, 1.0]);
+        for (i, a) in pieces.iter().enumerate() {
+            self.ys.extend([a.top.y, a.bottom.y]);
+            if a.wind == 0 {
+                continue;
+            }
+            for b in &pieces[i + 1..] {
+                if b.wind == 0 {
+                    continue;
+                }
+                let (lo, hi) = (a.top.y.max(b.top.y), a.bottom.y.min(b.bottom.y));
+                if lo >= hi {
+                    continue;
+                }
+                // x_a − x_b is linear in y over [lo, hi]: a sign change is one crossing.
+                let f0 = x_at(a.top, a.bottom, lo) - x_at(b.top, b.bottom, lo);
+                let f1 = x_at(a.top, a.bottom, hi) - x_at(b.top, b.bottom, hi);
+                if (f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0) {
+                    self.ys.push(lo + (hi - lo) * (f0 / (f0 - f1)));
+                }
+            }
+        }
+        self.ys.retain(|y| (0.0..=1.0).contains(y));
+        self.ys.sort_unstable_by(f64::total_cmp);
+        self.ys.dedup();
+    }
+
+    /// `W_k` of every item (module docs): `level[k]` is then the winding along the left
+    /// side at the top slab, updated by the jumps as the sweep goes down.
+    fn left_windings(&mut self, items: &[Partial], jumps: &[(f64, u32, i32)]) {
+        self.jumps.clear();
+        self.jumps.extend_from_slice(jumps);
+        self.jumps
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // Σ h · J_k over the slabs.
+        self.level.clear();
+        self.level.resize(items.len(), 0);
+        self.shift.clear();
+        self.shift.resize(items.len(), 0.0);
+        let mut next = 0;
+        for s in self.ys.windows(2) {
+            while next < self.jumps.len() && self.jumps[next].0 <= s[0] {
+                let (_, k, d) = self.jumps[next];
+                self.level[k as usize] += d;
+                next += 1;
+            }
+            let h = s[1] - s[0];
+            for (shift, &j) in self.shift.iter_mut().zip(&self.level) {
+                *shift += h * j as f64;
+            }
+        }
+        for (k, item) in items.iter().enumerate() {
+            self.level[k] = (item.carry - self.shift[k]).round() as i32;
+        }
+    }
+
+    /// Walk every slab left to right, summing the trapezoids' areas per covering set.
+    fn sweep(&mut self, pieces: &[Piece], items: &[Partial]) {
+        self.areas.clear();
+        let words = items.len().div_ceil(64).max(1);
+        let mut next = 0;
+        for s in 0..self.ys.len().saturating_sub(1) {
+            let (y0, y1) = (self.ys[s], self.ys[s + 1]);
+            while next < self.jumps.len() && self.jumps[next].0 <= y0 {
+                let (_, k, d) = self.jumps[next];
+                self.level[k as usize] += d;
+                next += 1;
+            }
+            let (h, mid) = (y1 - y0, 0.5 * (y0 + y1));
+            // The pieces spanning the slab, by x at its middle.
+            self.active.clear();
+            for (i, p) in pieces.iter().enumerate() {
+                if p.wind != 0 && p.top.y <= y0 && p.bottom.y >= y1 {
+                    let x = x_at(p.top, p.bottom, mid).clamp(0.0, 1.0);
+                    self.active.push((x, i as u32));
+                }
+            }
+            self.active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            self.winding.clear();
+            self.winding.extend_from_slice(&self.level);
+            self.set.clear();
+            self.set.resize(words, 0);
+            for (k, item) in items.iter().enumerate() {
+                if item.rule.inside(self.winding[k]) {
+                    self.set[k / 64] |= 1 << (k % 64);
+                }
+            }
+            let mut x = 0.0;
+            for a in 0..=self.active.len() {
+                let (xa, piece) = match self.active.get(a) {
+                    Some(&(xa, i)) => (xa, Some(&pieces[i as usize])),
+                    None => (1.0, None),
+                };
+                // The trapezoid x..xa at the middle, covered by `set`.
+                let area = h * (xa - x);
+                if area > 0.0 {
+                    match self.areas.get_mut(&self.set[..]) {
+                        Some(sum) => *sum += area,
+                        None => {
+                            self.areas.insert(self.set.clone(), area);
+                        }
+                    }
+                }
+                x = xa;
+                if let Some(p) = piece {
+                    let k = p.item as usize;
+                    self.winding[k] += p.wind;
+                    let bit = 1u64 << (k % 64);
+                    if items[k].rule.inside(self.winding[k]) {
+                        self.set[k / 64] |= bit;
+                    } else {
+                        self.set[k / 64] &= !bit;
+                    }
+                }
+            }
+        }
+    }
+
+    /// `Σ area × colour` over the covering sets, each set's colour the display list
+    /// composited once.
+    fn colour(&mut self, ops: &[Op]) -> [f32; 4] {
+        let mut sum = [0.0f64; 4];
+        for (set, &area) in &self.areas {
+            self.stack.clear();
+            self.stack.push([0.0; 4]);
+            for op in ops {
+                match *op {
+                    Op::Push => self.stack.push([0.0; 4]),
+                    Op::Pop(o) => {
+                        let src = self.stack.pop().unwrap_or_default().map(|v| v * o);
+                        if let Some(dst) = self.stack.last_mut() {
+                            over(dst, src);
+                        }
+                    }
+                    Op::Draw(paint, cover) => {
+                        let alpha = match cover {
+                            Cover::Constant(a) => a,
+                            Cover::Partial(k) => {
+                                let k = k as usize;
+                                ((set[k / 64] >> (k % 64)) & 1) as f32
+                            }
+                        };
+                        if alpha > 0.0 {
+                            if let Some(dst) = self.stack.last_mut() {
+                                over(dst, paint.map(|v| v * alpha));
+                            }
+                        }
+                    }
+                }
+            }
+            let c = self.stack[0];
+            for i in 0..4 {
+                sum[i] += area * c[i] as f64;
+            }
+        }
+        let a = (sum[3] as f32).clamp(0.0, 1.0);
+        [
+            (sum[0] as f32).clamp(0.0, a),
+            (sum[1] as f32).clamp(0.0, a),
+            (sum[2] as f32).clamp(0.0, a),
+            a,
+        ]
+    }
+}
+
+/// Refuse a pixel whose work would pass [`MAX_PIXEL_WORK`].
+fn check_work(work: u64, pieces: usize, items: usize, (x, y): (u32, u32)) -> Result<()> {
+    if work <= MAX_PIXEL_WORK {
+        return Ok(());
+    }
+    Err(Error::Budget(format!(
+        "exact-scene: pixel ({x}, {y}) holds {pieces} pieces of {items} partial items, over \
+         the work limit of {MAX_PIXEL_WORK} steps per pixel (render it with abuffer or ssaa)"
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn piece(x0: f64, y0: f64, x1: f64, y1: f64, item: u32) -> Piece {
+        let (a, b) = (DVec2::new(x0, y0), DVec2::new(x1, y1));
+        let (top, bottom, wind) = if y0 < y1 { (a, b, 1) } else { (b, a, -1) };
+        let wind = if y0 == y1 { 0 } else { wind };
+        Piece {
+            top,
+            bottom,
+            wind,
+            item,
+        }
+    }
+
+    const RED: [f32; 4] = [1.0, 0.0, 0.0, 1.0];
+    const BLUE: [f32; 4] = [0.0, 0.0, 1.0, 1.0];
+
+    /// Two opaque rectangles abutting at x = 0.5 (left one [0, 0.5] drawn first, the right
+    /// one [0.5, 1]): the pixel is exactly half red, half blue, no background.
+    #[test]
+    fn abutting_halves_give_the_mean_of_their_colours() {
+        // Left item: its left side lies left of the pixel (carry 1, a vertical edge up at
+        // x = 0 belongs to the pixel to the left), its right edge goes up at x = 0.5.
+        // Right item: down at 0.5 (enters), its closing edge lies right of the pixel.
+        let pieces = [piece(0.5, 1.0, 0.5, 0.0, 0), piece(0.5, 0.0, 0.5, 1.0, 1)];
+        let items = [
+            Partial {
+                rule: FillRule::NonZero,
+                carry: 1.0,
+            },
+            Partial {
+                rule: FillRule::NonZero,
+                carry: 0.0,
+            },
+        ];
+        let ops = [
+            Op::Draw(RED, Cover::Partial(0)),
+            Op::Draw(BLUE, Cover::Partial(1)),
+        ];
+        let c = Resolver::default()
+            .resolve(&pieces, &items, &[], &ops, (0, 0))
+            .unwrap();
+        assert_eq!(c, [0.5, 0.0, 0.5, 1.0]);
+    }
+
+    /// Two crossing diagonals of two items, even-odd and nonzero: the four triangles of the
+    /// square, each ¼, covered by {1}, {0, 1}, {0}, {} in turn.
+    #[test]
+    fn crossing_pieces_cut_four_triangles() {
+        // Item 0 covers right of the diagonal (0,0)–(1,1); item 1 left of (1,0)–(0,1).
+        let pieces = [piece(0.0, 0.0, 1.0, 1.0, 0), piece(0.0, 1.0, 1.0, 0.0, 1)];
+        // Item 1 goes up from (0, 1): winding 1 along the whole left side. Item 0's top on
+        // x = 0 at y = 0 (and item 1's bottom at y = 1) are jumps at the pixel's side,
+        // which change no slab: left out.
+        let items = [
+            Partial {
+                rule: FillRule::EvenOdd,
+                carry: 0.0,
+            },
+            Partial {
+                rule: FillRule::NonZero,
+                carry: 1.0,
+            },
+        ];
+        let ops = [
+            Op::Draw(RED, Cover::Partial(0)),
+            Op::Draw([0.0, 0.0, 0.5, 0.5], Cover::Partial(1)),
+        ];
+        let mut r = Resolver::default();
+        let c = r.resolve(&pieces, &items, &[], &ops, (0, 0)).unwrap();
+        // Top triangle: both (red, then half blue over it); right: red; bottom: none;
+        // left: half blue.
+        let mut both = RED;
+        over(&mut both, [0.0, 0.0, 0.5, 0.5]);
+        let want: Vec<f32> = (0..4)
+            .map(|i| 0.25 * (both[i] + RED[i] + [0.0, 0.0, 0.5, 0.5][i]))
+            .collect();
+        for i in 0..4 {
+            assert!((c[i] - want[i]).abs() < 1e-7, "{c:?} vs {want:?}");
+        }
+    }
+
+    #[test]
+    fn dense_pixels_are_refused_with_a_named_limit() {
+        let pieces: Vec<Piece> = (0..20_000)
+            .map(|i| piece(i as f64 / 20_000.0, 0.0, 1.0 - i as f64 / 20_000.0, 1.0, 0))
+            .collect();
+        let items = [Partial {
+            rule: FillRule::NonZero,
+            carry: 0.0,
+        }];
+        let e = Resolver::default()
+            .resolve(&pieces, &items, &[], &[], (3, 4))
+            .unwrap_err();
+        assert!(e.to_string().contains("pixel (3, 4)"), "{e}");
+    }
+}

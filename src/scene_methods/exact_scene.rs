@@ -25,7 +25,7 @@
 //! band's coverage, pieces and per-pixel state, charged to the render's budget as it grows.
 
 use super::trapezoids::{Cover, Op, Partial, Piece, Resolver};
-use super::{prepare, Item, Prepared, SceneRenderer, Step, BAND_ROWS};
+use super::{prepare_in, Item, Prepared, SceneRenderer, Step, BAND_ROWS};
 use crate::budget::{bytes_of, Budget};
 use crate::composite::{linear_to_srgb_premultiplied, Compositor, Image};
 use crate::coverage::{Cell, Coverage, Span};
@@ -54,7 +54,7 @@ impl SceneRenderer for ExactScene {
     fn render(&self, scene: &Scene, options: &RenderOptions) -> Result<Image> {
         use rayon::prelude::*;
         let budget = Arc::new(Budget::new(options.max_memory));
-        let prepared = prepare(scene, options, &budget)?;
+        let prepared = prepare_in(scene, options, &budget, false)?;
         let (w, h) = (prepared.width, prepared.height);
         budget.charge("the canvas", w as u64 * h as u64 * 16)?;
         let layers = Layers::new(&prepared.steps);
@@ -165,7 +165,12 @@ struct Band {
     /// The current item's full covers `(first resolved pixel they reach, cover)`.
     events: Vec<(u32, f64)>,
     pieces: Vec<(u32, Piece)>,
-    jumps: Vec<(u32, f64, i32)>,
+    jumps: Vec<(u32, (f64, i32))>,
+    /// The pieces and jumps grouped by pair: pair `p`'s are `piece_at[p]..piece_at[p + 1]`
+    /// of `by_pair.0`, and likewise.
+    by_pair: (Vec<Piece>, Vec<(f64, i32)>),
+    piece_at: Vec<u32>,
+    jump_at: Vec<u32>,
     entries: Vec<Entry>,
     /// One pixel's resolve.
     resolver: Resolver,
@@ -192,6 +197,39 @@ fn room<T>(v: &mut Vec<T>, extra: usize, budget: &Budget, charged: &mut u64) -> 
         budget.charge("the exact-scene state of a band", bytes)?;
         *charged += bytes;
         v.reserve_exact(new - v.len());
+    }
+    Ok(())
+}
+
+/// `values` tagged with their group (below `groups`), grouped by a counting sort into `out`:
+/// group `g`'s are `out[at[g]..at[g + 1]]`, in their order in `values`.
+fn group<T: Copy>(
+    values: &[(u32, T)],
+    groups: usize,
+    at: &mut Vec<u32>,
+    out: &mut Vec<T>,
+    budget: &Budget,
+    charged: &mut u64,
+) -> Result<()> {
+    at.clear();
+    room(at, groups + 1, budget, charged)?;
+    at.resize(groups + 1, 0);
+    for &(g, _) in values {
+        at[g as usize + 1] += 1;
+    }
+    for g in 0..groups {
+        at[g + 1] += at[g];
+    }
+    out.clear();
+    let Some(&(_, first)) = values.first() else {
+        return Ok(());
+    };
+    room(out, values.len(), budget, charged)?;
+    out.resize(values.len(), first);
+    let mut next = at[..groups].to_vec();
+    for &(g, v) in values {
+        out[next[g as usize] as usize] = v;
+        next[g as usize] += 1;
     }
     Ok(())
 }
@@ -225,6 +263,9 @@ impl Band {
             events: Vec::new(),
             pieces: Vec::new(),
             jumps: Vec::new(),
+            by_pair: (Vec::new(), Vec::new()),
+            piece_at: Vec::new(),
+            jump_at: Vec::new(),
             entries: Vec::new(),
             resolver: Resolver::default(),
             local_pieces: Vec::new(),
@@ -260,10 +301,17 @@ impl Band {
         self.resolved.clear();
         let budget = self.budget.clone();
         let mut comp = Compositor::new(base, w, rows.clone(), space, &budget);
+        let mut depth = 0u32;
         for (s, step) in prepared.steps.iter().enumerate() {
             match *step {
-                Step::Push => comp.push_layer(),
-                Step::Pop(o) => comp.pop_layer(o)?,
+                Step::Push => {
+                    depth += 1;
+                    comp.push_layer();
+                }
+                Step::Pop(o) => {
+                    depth = depth.saturating_sub(1);
+                    comp.pop_layer(o)?;
+                }
                 Step::Draw(i) => {
                     let item = &prepared.items[i];
                     if item.rows.end <= rows.start || item.rows.start >= rows.end {
@@ -281,27 +329,37 @@ impl Band {
                     );
                     self.engine.fill(&region, &mut self.coverage);
                     comp.fill(&self.coverage, item.color)?;
-                    self.keep(s as u32, w, rows.start)?;
+                    let hides = depth == 0 && item.paint[3] >= 1.0;
+                    self.keep(s as u32, w, rows.start, hides)?;
                 }
             }
         }
         comp.finish()?;
+        // Pixels still with two partial items (once each).
+        let partial = &self.partial;
+        self.resolved.retain(|&p| partial[p as usize] >= 2);
+        self.resolved.sort_unstable();
+        self.resolved.dedup();
         for &(_, c) in &self.cells {
             self.partial[((c.y - rows.start) * w + c.x) as usize] = 0;
         }
         if self.resolved.is_empty() {
             return Ok(());
         }
-        self.resolved.sort_unstable();
         self.index_resolved(w, rows.len())?;
         self.pairs.clear();
         self.pieces.clear();
         self.jumps.clear();
-        for (s, step) in prepared.steps.iter().enumerate() {
-            if let Step::Draw(i) = *step {
-                let item = &prepared.items[i];
-                if item.rows.end > rows.start && item.rows.start < rows.end {
-                    self.walk_item(item, s as u32, w, &rows)?;
+        // Only items with a cell in a resolved pixel have pieces there (an item without
+        // one has a constant coverage in it, the exact engine's span or nothing); their
+        // cells are in paint order.
+        let mut last = NONE;
+        for k in 0..self.cells.len() {
+            let (s, c) = self.cells[k];
+            if s != last && self.resolved_of[((c.y - rows.start) * w + c.x) as usize] != NONE {
+                last = s;
+                if let Step::Draw(i) = prepared.steps[s as usize] {
+                    self.walk_item(&prepared.items[i], s, w, &rows)?;
                 }
             }
         }
@@ -313,8 +371,9 @@ impl Band {
         result
     }
 
-    /// Keep the engine's coverage of step `s`, counting its partial pixels.
-    fn keep(&mut self, s: u32, w: u32, y0: u32) -> Result<()> {
+    /// Keep the engine's coverage of step `s`, counting its partial pixels; `hides` when
+    /// the item is opaque and outside any group.
+    fn keep(&mut self, s: u32, w: u32, y0: u32, hides: bool) -> Result<()> {
         let (budget, charged) = (&*self.budget, &mut self.charged);
         room(&mut self.cells, self.coverage.cells.len(), budget, charged)?;
         room(&mut self.spans, self.coverage.spans.len(), budget, charged)?;
@@ -331,6 +390,14 @@ impl Band {
         }
         self.spans
             .extend(self.coverage.spans.iter().map(|&sp| (s, sp)));
+        if hides {
+            // An opaque item covering a pixel wholly, outside any group, hides everything
+            // drawn there before: the items partial below it do not count.
+            for sp in self.coverage.spans.iter().filter(|sp| sp.value >= 1.0) {
+                let row = ((sp.y - y0) * w) as usize;
+                self.partial[row + sp.x0 as usize..row + sp.x1 as usize].fill(0);
+            }
+        }
         Ok(())
     }
 
@@ -357,8 +424,9 @@ impl Band {
         let (a, b) = (self.row_start[ry as usize], self.row_start[ry as usize + 1]);
         let row = &self.resolved[a as usize..b as usize];
         let base = (ry * w) as i64;
-        let first = row.partition_point(|&p| (p as i64 - base) < lo);
-        let end = row.partition_point(|&p| (p as i64 - base) < hi);
+        let (lo, hi) = (base.saturating_add(lo), base.saturating_add(hi));
+        let first = row.partition_point(|&p| (p as i64) < lo);
+        let end = first + row[first..].partition_point(|&p| (p as i64) < hi);
         a + first as u32..a + end as u32
     }
 
@@ -460,10 +528,11 @@ impl Band {
             }
             return Ok(());
         }
-        let full = self.in_row(ry, xmax.ceil() as i64, i64::MAX, w).start;
-        if full < row_end {
+        let touched = self.in_row(ry, floor_i(xmin), xmax.ceil() as i64, w);
+        // The pixels from x = ⌈xmax⌉ on take the whole cover.
+        if touched.end < row_end {
             room(&mut self.events, 1, &self.budget, &mut self.charged)?;
-            self.events.push((full, cover));
+            self.events.push((touched.end, cover));
         }
         // The end at xmin, and where the part crosses x = X.
         let left_end = if ta.x < tb.x { ta } else { tb };
@@ -471,7 +540,7 @@ impl Band {
         // Going down past a piece's end on its pixel's left side, the winding along that
         // side changes by −sign(dx) of the segment.
         let jump = -(dir * (tb.x - ta.x).signum() as i32);
-        for j in self.in_row(ry, floor_i(xmin), xmax.ceil() as i64, w) {
+        for j in touched {
             let col = (self.resolved[j as usize] - ry * w) as f64;
             let (lo, hi) = (xmin.max(col), xmax.min(col + 1.0));
             if hi <= lo {
@@ -507,7 +576,7 @@ impl Band {
             if col >= xmin {
                 // The piece leaves through the pixel's left side.
                 room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
-                self.jumps.push((p, pl.y - r, jump));
+                self.jumps.push((p, (pl.y - r, jump)));
             }
         }
         Ok(())
@@ -551,7 +620,7 @@ impl Band {
             ));
             if lo == col {
                 room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
-                self.jumps.push((p, y, jump));
+                self.jumps.push((p, (y, jump)));
             }
         }
         Ok(())
@@ -624,8 +693,24 @@ impl Band {
         self.entries
             .sort_unstable_by_key(|e| (e.pixel, e.step, e.kind));
         self.entries.dedup_by_key(|e| (e.pixel, e.step));
-        self.pieces.sort_by_key(|p| p.0);
-        self.jumps.sort_by_key(|p| p.0);
+        let (budget, charged) = (&*self.budget, &mut self.charged);
+        let p = self.pairs.len();
+        group(
+            &self.pieces,
+            p,
+            &mut self.piece_at,
+            &mut self.by_pair.0,
+            budget,
+            charged,
+        )?;
+        group(
+            &self.jumps,
+            p,
+            &mut self.jump_at,
+            &mut self.by_pair.1,
+            budget,
+            charged,
+        )?;
         Ok(())
     }
 
@@ -707,15 +792,12 @@ impl Band {
                 rule: pair.rule,
                 carry: pair.carry,
             });
-            let of = |v: &[(u32, Piece)]| {
-                let a = v.partition_point(|p| p.0 < entry.kind);
-                a..a + v[a..].partition_point(|p| p.0 == entry.kind)
-            };
-            for &(_, piece) in &self.pieces[of(&self.pieces)] {
+            let range =
+                |at: &[u32]| at[entry.kind as usize] as usize..at[entry.kind as usize + 1] as usize;
+            for &piece in &self.by_pair.0[range(&self.piece_at)] {
                 self.local_pieces.push(Piece { item: k, ..piece });
             }
-            let a = self.jumps.partition_point(|p| p.0 < entry.kind);
-            for &(_, y, d) in self.jumps[a..].iter().take_while(|p| p.0 == entry.kind) {
+            for &(y, d) in &self.by_pair.1[range(&self.jump_at)] {
                 self.local_jumps.push((y, k, d));
             }
             self.ops.push(Op::Draw(paint, Cover::Partial(k)));

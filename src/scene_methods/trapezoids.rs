@@ -30,7 +30,7 @@ use crate::composite::over;
 use crate::geometry::{x_at, FillRule};
 use crate::{Error, Result};
 use glam::DVec2;
-use std::collections::BTreeMap;
+use std::collections::HashMap;
 
 /// The most work (pair tests, then active pieces summed over the slabs) one pixel may take.
 pub(crate) const MAX_PIXEL_WORK: u64 = 1 << 27;
@@ -84,9 +84,11 @@ pub(crate) struct Resolver {
     level: Vec<i32>,
     shift: Vec<f64>,
     winding: Vec<i32>,
+    order: Vec<u32>,
+    open: Vec<u32>,
     active: Vec<(f64, u32)>,
     set: Vec<u64>,
-    areas: BTreeMap<Vec<u64>, f64>,
+    areas: SetAreas,
     stack: Vec<[f32; 4]>,
 }
 
@@ -126,7 +128,9 @@ impl Resolver {
                     continue;
                 }
                 let (lo, hi) = (a.top.y.max(b.top.y), a.bottom.y.min(b.bottom.y));
-                if lo >= hi {
+                let apart = a.top.x.max(a.bottom.x) < b.top.x.min(b.bottom.x)
+                    || b.top.x.max(b.bottom.x) < a.top.x.min(a.bottom.x);
+                if lo >= hi || apart {
                     continue;
                 }
                 // x_a − x_b is linear in y over [lo, hi]: a sign change is one crossing.
@@ -173,9 +177,20 @@ impl Resolver {
 
     /// Walk every slab left to right, summing the trapezoids' areas per covering set.
     fn sweep(&mut self, pieces: &[Piece], items: &[Partial]) {
-        self.areas.clear();
         let words = items.len().div_ceil(64).max(1);
-        let mut next = 0;
+        self.areas.clear(words);
+        // The non-horizontal pieces by their top, entering the sweep in that order.
+        self.order.clear();
+        self.order
+            .extend((0..pieces.len() as u32).filter(|&i| pieces[i as usize].wind != 0));
+        self.order.sort_unstable_by(|&a, &b| {
+            pieces[a as usize]
+                .top
+                .y
+                .total_cmp(&pieces[b as usize].top.y)
+        });
+        self.open.clear();
+        let (mut next, mut entering) = (0, 0);
         for s in 0..self.ys.len().saturating_sub(1) {
             let (y0, y1) = (self.ys[s], self.ys[s + 1]);
             while next < self.jumps.len() && self.jumps[next].0 <= y0 {
@@ -183,14 +198,19 @@ impl Resolver {
                 self.level[k as usize] += d;
                 next += 1;
             }
+            // The pieces spanning the slab (every end point is a slab boundary), by x at
+            // its middle.
+            while entering < self.order.len() && pieces[self.order[entering] as usize].top.y <= y0 {
+                self.open.push(self.order[entering]);
+                entering += 1;
+            }
+            self.open.retain(|&i| pieces[i as usize].bottom.y >= y1);
             let (h, mid) = (y1 - y0, 0.5 * (y0 + y1));
-            // The pieces spanning the slab, by x at its middle.
             self.active.clear();
-            for (i, p) in pieces.iter().enumerate() {
-                if p.wind != 0 && p.top.y <= y0 && p.bottom.y >= y1 {
-                    let x = x_at(p.top, p.bottom, mid).clamp(0.0, 1.0);
-                    self.active.push((x, i as u32));
-                }
+            for &i in &self.open {
+                let p = &pieces[i as usize];
+                self.active
+                    .push((x_at(p.top, p.bottom, mid).clamp(0.0, 1.0), i));
             }
             self.active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
             self.winding.clear();
@@ -211,12 +231,7 @@ impl Resolver {
                 // The trapezoid x..xa at the middle, covered by `set`.
                 let area = h * (xa - x);
                 if area > 0.0 {
-                    match self.areas.get_mut(&self.set[..]) {
-                        Some(sum) => *sum += area,
-                        None => {
-                            self.areas.insert(self.set.clone(), area);
-                        }
-                    }
+                    self.areas.add(&self.set, area);
                 }
                 x = xa;
                 if let Some(p) = piece {
@@ -237,7 +252,8 @@ impl Resolver {
     /// composited once.
     fn colour(&mut self, ops: &[Op]) -> [f32; 4] {
         let mut sum = [0.0f64; 4];
-        for (set, &area) in &self.areas {
+        for (i, &area) in self.areas.areas.iter().enumerate() {
+            let set = self.areas.key(i);
             self.stack.clear();
             self.stack.push([0.0; 4]);
             for op in ops {
@@ -277,6 +293,62 @@ impl Resolver {
             (sum[2] as f32).clamp(0.0, a),
             a,
         ]
+    }
+}
+
+/// Covering sets met up to this many are found by a linear search, more through a map.
+const LINEAR_SETS: usize = 16;
+
+/// The summed areas of the covering sets (bit sets of `words` words), in the order first
+/// met, so the sum over them is the same on every run.
+#[derive(Debug, Default)]
+struct SetAreas {
+    words: usize,
+    keys: Vec<u64>,
+    areas: Vec<f64>,
+    index: HashMap<Vec<u64>, usize>,
+    last: usize,
+}
+
+impl SetAreas {
+    fn clear(&mut self, words: usize) {
+        self.words = words;
+        self.keys.clear();
+        self.areas.clear();
+        self.index.clear();
+        self.last = 0;
+    }
+
+    fn key(&self, i: usize) -> &[u64] {
+        &self.keys[i * self.words..(i + 1) * self.words]
+    }
+
+    /// Add `area` to the set `set`.
+    fn add(&mut self, set: &[u64], area: f64) {
+        let n = self.areas.len();
+        // The set met last first: neighbouring trapezoids often share it.
+        let same = |a: &[u64]| a.iter().zip(set).all(|(x, y)| x == y);
+        let found = if self.last < n && same(self.key(self.last)) {
+            Some(self.last)
+        } else if n <= LINEAR_SETS {
+            (0..n).find(|&i| same(self.key(i)))
+        } else {
+            self.index.get(set).copied()
+        };
+        if let Some(i) = found {
+            self.areas[i] += area;
+            self.last = i;
+            return;
+        }
+        self.keys.extend_from_slice(set);
+        self.areas.push(area);
+        self.last = n;
+        if n + 1 > LINEAR_SETS {
+            let first = if self.index.is_empty() { 0 } else { n };
+            for i in first..=n {
+                self.index.insert(self.key(i).to_vec(), i);
+            }
+        }
     }
 }
 

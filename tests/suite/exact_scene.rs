@@ -375,6 +375,30 @@ fn seam_fixture_is_the_triangles_colour() {
     eprintln!("seams.svg, max deviation inside the square: {figures:?}");
 }
 
+/// Blending in linear light: the seam fixture is still one colour inside the square (each
+/// resolved pixel blended in linear light and encoded like the rest).
+#[test]
+fn linear_light_keeps_the_seam_closed() {
+    let scene = prefilter::svg::load(&common::project_fixture("seams.svg"))
+        .unwrap()
+        .scene;
+    let options = RenderOptions {
+        color_space: prefilter::ColorSpace::Linear,
+        ..RenderOptions::default()
+    };
+    let image = prefilter::render(&scene, &method("exact-scene"), &options).unwrap();
+    let centre = image.pixel(30, 30);
+    for y in 8..56 {
+        for x in 8..56 {
+            let p = image.pixel(x, y);
+            assert!(
+                (0..4).all(|c| (p[c] - centre[c]).abs() <= 1e-6),
+                "({x}, {y}): {p:?} vs {centre:?}"
+            );
+        }
+    }
+}
+
 /// A pixel where a zigzag of one item (1,000 nearly horizontal pieces) meets a zigzag of
 /// another (1,000 nearly vertical ones) holds a million crossings: it is refused with an
 /// error that names the pixel and the work limit, instead of a long wait.

@@ -420,8 +420,12 @@ impl Band {
     }
 
     /// The resolved pixels of band row `ry` with columns in `lo..hi`, as indices.
+    #[inline]
     fn in_row(&self, ry: u32, lo: i64, hi: i64, w: u32) -> Range<u32> {
         let (a, b) = (self.row_start[ry as usize], self.row_start[ry as usize + 1]);
+        if a == b {
+            return a..a;
+        }
         let row = &self.resolved[a as usize..b as usize];
         let base = (ry * w) as i64;
         let (lo, hi) = (base.saturating_add(lo), base.saturating_add(hi));

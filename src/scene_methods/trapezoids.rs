@@ -379,6 +379,10 @@ mod tests {
         }
     }
 
+    fn partial(rule: FillRule, carry: f64) -> Partial {
+        Partial { rule, carry }
+    }
+
     const RED: [f32; 4] = [1.0, 0.0, 0.0, 1.0];
     const BLUE: [f32; 4] = [0.0, 0.0, 1.0, 1.0];
 
@@ -391,14 +395,8 @@ mod tests {
         // Right item: down at 0.5 (enters), its closing edge lies right of the pixel.
         let pieces = [piece(0.5, 1.0, 0.5, 0.0, 0), piece(0.5, 0.0, 0.5, 1.0, 1)];
         let items = [
-            Partial {
-                rule: FillRule::NonZero,
-                carry: 1.0,
-            },
-            Partial {
-                rule: FillRule::NonZero,
-                carry: 0.0,
-            },
+            partial(FillRule::NonZero, 1.0),
+            partial(FillRule::NonZero, 0.0),
         ];
         let ops = [
             Op::Draw(RED, Cover::Partial(0)),
@@ -420,14 +418,8 @@ mod tests {
         // x = 0 at y = 0 (and item 1's bottom at y = 1) are jumps at the pixel's side,
         // which change no slab: left out.
         let items = [
-            Partial {
-                rule: FillRule::EvenOdd,
-                carry: 0.0,
-            },
-            Partial {
-                rule: FillRule::NonZero,
-                carry: 1.0,
-            },
+            partial(FillRule::EvenOdd, 0.0),
+            partial(FillRule::NonZero, 1.0),
         ];
         let ops = [
             Op::Draw(RED, Cover::Partial(0)),
@@ -452,10 +444,7 @@ mod tests {
         let pieces: Vec<Piece> = (0..20_000)
             .map(|i| piece(i as f64 / 20_000.0, 0.0, 1.0 - i as f64 / 20_000.0, 1.0, 0))
             .collect();
-        let items = [Partial {
-            rule: FillRule::NonZero,
-            carry: 0.0,
-        }];
+        let items = [partial(FillRule::NonZero, 0.0)];
         let e = Resolver::default()
             .resolve(&pieces, &items, &[], &[], (3, 4))
             .unwrap_err();

@@ -1,0 +1,268 @@
+//! The walk of `exact-scene` (see the parent module): every segment of an item, row by row
+//! through the band, clipped to the band's resolved pixels. Per resolved pixel and item it
+//! yields the pieces (local coordinates, top to bottom, with the winding), the jumps of the
+//! winding along the pixel's left side, and the carry: the sum of the covers of the item's
+//! pieces left of the pixel in its row, which is the mean winding along that side. A
+//! segment lying on a pixel side belongs to the pixel on its left, so its cover is carried
+//! into the pixel on its right.
+//!
+//! Cost: one step per row a segment crosses, plus a binary search in the row's resolved
+//! pixels for rows that have some.
+
+use super::{band_lines, room, Band, Pair, NONE};
+use crate::geometry::{x_at, y_at, FillRule};
+use crate::scene_methods::trapezoids::Piece;
+use crate::scene_methods::{Item, BAND_ROWS};
+use crate::Result;
+use glam::DVec2;
+use std::ops::Range;
+
+/// `v` rounded towards −∞ as a pixel index, saturated.
+fn floor_i(v: f64) -> i64 {
+    v.floor() as i64
+}
+
+impl Band {
+    /// The resolved pixels of band row `ry` with columns in `lo..hi`, as indices.
+    #[inline]
+    pub(super) fn in_row(&self, ry: u32, lo: i64, hi: i64, w: u32) -> Range<u32> {
+        let (a, b) = (self.row_start[ry as usize], self.row_start[ry as usize + 1]);
+        if a == b {
+            return a..a;
+        }
+        let row = &self.resolved[a as usize..b as usize];
+        let base = (ry * w) as i64;
+        let (lo, hi) = (base.saturating_add(lo), base.saturating_add(hi));
+        let first = row.partition_point(|&p| (p as i64) < lo);
+        let end = first + row[first..].partition_point(|&p| (p as i64) < hi);
+        a + first as u32..a + end as u32
+    }
+
+    /// The pair of resolved pixel `j` and the current item, made on first use.
+    fn pair(&mut self, j: u32, step: u32, rule: FillRule) -> Result<u32> {
+        if self.pair_of[j as usize] == NONE {
+            room(&mut self.pairs, 1, &self.budget, &mut self.charged)?;
+            room(&mut self.item_pairs, 1, &self.budget, &mut self.charged)?;
+            self.pair_of[j as usize] = self.pairs.len() as u32;
+            self.item_pairs.push(self.pairs.len() as u32);
+            self.pairs.push(Pair {
+                pixel: j,
+                step,
+                rule,
+                carry: 0.0,
+            });
+        }
+        Ok(self.pair_of[j as usize])
+    }
+
+    /// Walk the segments of one item through the band's rows: its pieces in resolved
+    /// pixels, its jumps on their left sides and its carries into them.
+    pub(super) fn walk_item(
+        &mut self,
+        item: &Item,
+        step: u32,
+        w: u32,
+        rows: &Range<u32>,
+    ) -> Result<()> {
+        self.item_pairs.clear();
+        self.events.clear();
+        for l in band_lines(item, rows.start / BAND_ROWS) {
+            let (p0, p1) = (l.p0, l.p1);
+            if p0.y == p1.y {
+                self.horizontal(p0, p1, step, item.rule, w, rows)?;
+                continue;
+            }
+            let (a, b, dir) = if p0.y < p1.y {
+                (p0, p1, 1)
+            } else {
+                (p1, p0, -1)
+            };
+            let r0 = floor_i(a.y).max(rows.start as i64);
+            let r1 = (b.y.ceil() as i64).min(rows.end as i64);
+            for r in r0..r1 {
+                let ry = (r - rows.start as i64) as u32;
+                if self.row_start[ry as usize] == self.row_start[ry as usize + 1] {
+                    continue;
+                }
+                let (ya, yb) = (a.y.max(r as f64), b.y.min(r as f64 + 1.0));
+                if ya >= yb {
+                    continue;
+                }
+                let at = |y: f64, end: DVec2| match y == end.y {
+                    true => end,
+                    false => DVec2::new(x_at(a, b, y), y),
+                };
+                let (ta, tb) = (at(ya, a), at(yb, b));
+                self.portion(ta, tb, dir, ry, r as f64, step, item.rule, w)?;
+            }
+        }
+        self.finish_carries(w);
+        for &p in &self.item_pairs {
+            self.pair_of[self.pairs[p as usize].pixel as usize] = NONE;
+        }
+        Ok(())
+    }
+
+    /// One segment's part `ta → tb` (top to bottom, winding `dir`) inside band row `ry`
+    /// (canvas row `r`).
+    #[allow(clippy::too_many_arguments)]
+    fn portion(
+        &mut self,
+        ta: DVec2,
+        tb: DVec2,
+        dir: i32,
+        ry: u32,
+        r: f64,
+        step: u32,
+        rule: FillRule,
+        w: u32,
+    ) -> Result<()> {
+        let cover = dir as f64 * (tb.y - ta.y);
+        let (xmin, xmax) = (ta.x.min(tb.x), ta.x.max(tb.x));
+        let row_end = self.row_start[ry as usize + 1];
+        if xmin == xmax {
+            // Vertical: in the pixel left of it when it lies on a pixel side.
+            let col = xmin.ceil() as i64 - 1;
+            let full = self.in_row(ry, col + 1, i64::MAX, w).start;
+            if full < row_end {
+                room(&mut self.events, 1, &self.budget, &mut self.charged)?;
+                self.events.push((full, cover));
+            }
+            for j in self.in_row(ry, col, col + 1, w) {
+                let origin = DVec2::new(col as f64, r);
+                let piece = Piece {
+                    top: ta - origin,
+                    bottom: tb - origin,
+                    wind: dir,
+                    item: 0,
+                };
+                let p = self.pair(j, step, rule)?;
+                room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
+                self.pieces.push((p, piece));
+            }
+            return Ok(());
+        }
+        let touched = self.in_row(ry, floor_i(xmin), xmax.ceil() as i64, w);
+        // The pixels from x = ⌈xmax⌉ on take the whole cover.
+        if touched.end < row_end {
+            room(&mut self.events, 1, &self.budget, &mut self.charged)?;
+            self.events.push((touched.end, cover));
+        }
+        // The end at xmin, and where the part crosses x = X.
+        let left_end = if ta.x < tb.x { ta } else { tb };
+        let at_x = |x: f64| DVec2::new(x, y_at(ta, tb, x));
+        // Going down past a piece's end on its pixel's left side, the winding along that
+        // side changes by −sign(dx) of the segment.
+        let jump = -(dir * (tb.x - ta.x).signum() as i32);
+        for j in touched {
+            let col = (self.resolved[j as usize] - ry * w) as f64;
+            let (lo, hi) = (xmin.max(col), xmax.min(col + 1.0));
+            if hi <= lo {
+                continue;
+            }
+            let pl = if lo == xmin { left_end } else { at_x(lo) };
+            let ph = if hi == xmax {
+                if ta.x < tb.x {
+                    tb
+                } else {
+                    ta
+                }
+            } else {
+                at_x(hi)
+            };
+            let origin = DVec2::new(col, r);
+            let (top, bottom) = if pl.y <= ph.y { (pl, ph) } else { (ph, pl) };
+            let p = self.pair(j, step, rule)?;
+            room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
+            self.pieces.push((
+                p,
+                Piece {
+                    top: top - origin,
+                    bottom: bottom - origin,
+                    wind: dir,
+                    item: 0,
+                },
+            ));
+            if col > xmin {
+                // The part left of the pixel: its cover is carried in.
+                self.pairs[p as usize].carry += dir as f64 * (pl.y - left_end.y).abs();
+            }
+            if col >= xmin {
+                // The piece leaves through the pixel's left side.
+                room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
+                self.jumps.push((p, (pl.y - r, jump)));
+            }
+        }
+        Ok(())
+    }
+
+    /// A horizontal segment: no cover, but it bounds slabs and, where it leaves a pixel's
+    /// left side, changes the winding along that side.
+    fn horizontal(
+        &mut self,
+        p0: DVec2,
+        p1: DVec2,
+        step: u32,
+        rule: FillRule,
+        w: u32,
+        rows: &Range<u32>,
+    ) -> Result<()> {
+        let r = floor_i(p0.y);
+        if r < rows.start as i64 || r >= rows.end as i64 {
+            return Ok(());
+        }
+        let ry = (r - rows.start as i64) as u32;
+        let (xmin, xmax) = (p0.x.min(p1.x), p0.x.max(p1.x));
+        let jump = -((p1.x - p0.x).signum() as i32);
+        for j in self.in_row(ry, floor_i(xmin), xmax.ceil() as i64, w) {
+            let col = (self.resolved[j as usize] - ry * w) as f64;
+            let (lo, hi) = (xmin.max(col), xmax.min(col + 1.0));
+            if hi <= lo {
+                continue;
+            }
+            let y = p0.y - r as f64;
+            let p = self.pair(j, step, rule)?;
+            room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
+            self.pieces.push((
+                p,
+                Piece {
+                    top: DVec2::new(lo - col, y),
+                    bottom: DVec2::new(hi - col, y),
+                    wind: 0,
+                    item: 0,
+                },
+            ));
+            if lo == col {
+                room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
+                self.jumps.push((p, (y, jump)));
+            }
+        }
+        Ok(())
+    }
+
+    /// Add the current item's full covers to its pairs: the covers reaching resolved pixel
+    /// `j` are the events of `j`'s row at or before `j`.
+    fn finish_carries(&mut self, w: u32) {
+        self.events.sort_unstable_by_key(|e| e.0);
+        let pairs = &mut self.pairs;
+        self.item_pairs
+            .sort_unstable_by_key(|&p| pairs[p as usize].pixel);
+        let (mut e, mut sum, mut row) = (0, 0.0, NONE);
+        for &p in &self.item_pairs {
+            let j = pairs[p as usize].pixel;
+            let r = self.resolved[j as usize] / w;
+            if r != row {
+                (row, sum) = (r, 0.0);
+                let start = self.row_start[r as usize];
+                while e < self.events.len() && self.events[e].0 < start {
+                    e += 1;
+                }
+            }
+            while e < self.events.len() && self.events[e].0 <= j {
+                sum += self.events[e].1;
+                e += 1;
+            }
+            pairs[p as usize].carry += sum;
+        }
+    }
+}

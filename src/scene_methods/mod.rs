@@ -1,18 +1,23 @@
 //! Renderers of the whole scene that composite per sample across items, so that shapes
 //! sharing an edge leave no seam (DESIGN.md 3.7): the A-buffer (`abuffer:N:PATTERN`), true
-//! supersampling (`ssaa:N:FILTER[:PATTERN]`) and point sampling followed by FXAA (`fxaa`).
+//! supersampling (`ssaa:N:FILTER[:PATTERN]`), point sampling followed by FXAA (`fxaa`), and
+//! the exact box-filtered scene (`exact-scene`: per pixel, the area of each region of one
+//! covering set times the colour composited there).
 //!
 //! Each item is outlined and flattened once ([`prepare`]); then the bands of the canvas are
 //! composited in parallel, each taking every item in paint order, so the pixels are the same
 //! for any number of threads.
 
 mod abuffer;
+mod exact_scene;
 mod fxaa;
 mod masks;
 mod resolve;
 mod ssaa;
+mod trapezoids;
 
 pub(crate) use abuffer::ABuffer;
+pub(crate) use exact_scene::ExactScene;
 pub use fxaa::{fxaa, Fxaa, FXAA_PRESET};
 pub(crate) use ssaa::Ssaa;
 
@@ -22,7 +27,7 @@ use crate::edges::Edges;
 use crate::engine::Filter;
 use crate::geometry::{flatten, FillRule, Line};
 use crate::pipeline::{canvas_size, device_outline, display_list, Command, RenderOptions};
-use crate::scene::Scene;
+use crate::scene::{Color, Scene};
 use crate::{ColorSpace, Error, Result};
 use glam::DVec2;
 use masks::{MaskSweep, Masks, SampleSet};
@@ -53,7 +58,7 @@ enum Step {
 /// An item outlined, flattened and clipped to the canvas.
 #[derive(Debug)]
 struct Item {
-    /// Its segments, sorted by their top.
+    /// Its segments, sorted by their top or in path order (see [`prepare_in`]).
     lines: Vec<Line>,
     /// For items reaching more than [`UNFILED_BANDS`] bands, the segments filed by band:
     /// those of band `first_band + i` are `filed[starts[i]..starts[i + 1]]`.
@@ -61,6 +66,8 @@ struct Item {
     starts: Vec<u32>,
     first_band: u32,
     rule: FillRule,
+    /// Its colour, as the scene gives it.
+    color: Color,
     /// Premultiplied, in the blending space.
     paint: [f32; 4],
     /// The rows its segments reach.
@@ -76,11 +83,24 @@ struct Prepared {
     items: Vec<Item>,
 }
 
-/// Outline, flatten and clip every item (in parallel), charging the segments to `budget`.
+/// Outline, flatten and clip every item (in parallel), charging the segments to `budget`;
+/// each item's segments sorted by their top.
 fn prepare(
     scene: &Scene,
     options: &RenderOptions,
     budget: &std::sync::Arc<Budget>,
+) -> Result<Prepared> {
+    prepare_in(scene, options, budget, true)
+}
+
+/// [`prepare`], with each item's segments sorted by their top (for the sample sweeps) or
+/// left in path order (`sort_by_top` false: the exact engine joins consecutive pieces of one
+/// chain into one visit of a pixel, which spares it the resolve there).
+fn prepare_in(
+    scene: &Scene,
+    options: &RenderOptions,
+    budget: &std::sync::Arc<Budget>,
+    sort_by_top: bool,
 ) -> Result<Prepared> {
     use rayon::prelude::*;
     if !(options.tolerance.is_finite() && options.tolerance > 0.0) {
@@ -120,8 +140,11 @@ fn prepare(
                     std::mem::size_of_val(edges.lines()) as u64,
                 )?;
                 let mut lines = edges.lines().to_vec();
-                // Sorted by top once, so each band's sweep finds them in order.
-                lines.sort_unstable_by(|a, b| a.p0.y.min(a.p1.y).total_cmp(&b.p0.y.min(b.p1.y)));
+                if sort_by_top {
+                    // Sorted by top once, so each band's sweep finds them in order.
+                    lines
+                        .sort_unstable_by(|a, b| a.p0.y.min(a.p1.y).total_cmp(&b.p0.y.min(b.p1.y)));
+                }
                 let rows = match edges.y_range() {
                     Some((lo, hi)) => {
                         (lo.floor().max(0.0) as u32).min(h)..(hi.ceil().max(0.0) as u32).min(h)
@@ -134,6 +157,7 @@ fn prepare(
                     starts: Vec::new(),
                     first_band: 0,
                     rule: outline.rule,
+                    color: shape.color,
                     paint: premultiplied(shape.color, options.color_space),
                     rows,
                 };

@@ -7,18 +7,24 @@
 //! `resvg` the timed call is [`crate::reference::render_resvg`], which parses the SVG itself.
 //!
 //! Ground truth per filter: box methods (`exact`, `point`, `tiny-skia`, `resvg`,
-//! `supersample:N:box[:PATTERN]`) are measured against the `exact` render; the `exact` engine
-//! is itself checked against `supersample:64:box` (the row `exact vs supersample:64:box`).
-//! Other filters are measured against `supersample:128:FILTER` (or the largest N the engine
-//! accepts below it). The tolerance sweep measures `exact` at 1, 1/4, 1/16 and 1/256 px against
-//! `exact` at the default tolerance (1/1024 px).
+//! `supersample:N:box[:PATTERN]`, `abuffer`, `ssaa:N:box`, `fxaa`, `exact-scene`) are
+//! measured against two truths. The *coverage* truth is the `exact` render: each item's exact
+//! box-filtered coverage composited as alpha, what every coverage rasteriser aims at; the
+//! `exact` engine is itself checked against `supersample:64:box` (the row
+//! `exact vs supersample:64:box`). The *scene* truth is `exact-scene`: the box-filtered image
+//! of the composited scene, without conflation where shapes share an edge; it is checked
+//! against `ssaa:64:box` (the row `exact-scene vs ssaa:64:box`). Other filters are measured
+//! against `supersample:128:FILTER` (or the largest N the engine accepts below it). The
+//! tolerance sweep measures `exact` at 1, 1/4, 1/16 and 1/256 px against `exact` at the
+//! default tolerance (1/1024 px).
 //!
 //! Inputs are read and measured one at a time, and each render is dropped as soon as it is
-//! measured: at most one input, its ground truth and one render are held at once. An input
+//! measured: at most one input, its two ground truths and one render are held at once. An input
 //! that cannot be read, parsed or rendered becomes an error row ([`Row::error`]) and the
 //! others go on; so does a method that fails on an input.
 
 mod plot;
+mod points;
 mod table;
 
 use crate::engine::Filter;
@@ -42,6 +48,12 @@ pub const FILES: [&str; 3] = ["report.csv", "report.md", "report.svg"];
 
 /// The ground truth the `exact` engine is checked against.
 pub const EXACT_CHECK: &str = "supersample:64:box";
+
+/// The truth of the whole scene for box-filter methods: the box-filtered composited image.
+pub const SCENE_TRUTH: &str = "exact-scene";
+
+/// The ground truth the scene truth is checked against.
+pub const SCENE_CHECK: &str = "ssaa:64:box";
 
 /// The tolerances of the sweep, in pixels, with their labels.
 pub const SWEEP: [(f64, &str); 4] = [
@@ -213,7 +225,23 @@ fn row(input: &Input, method: String, truth: &str, image: &Image, t: &Image, ms:
         median_ms: ms,
         coverage: compare_coverage(image, t),
         color: compare_linear(image, t),
+        scene: None,
         error: None,
+    }
+}
+
+/// `row` with the colour errors against the scene truth too, when there is one.
+fn box_row(
+    input: &Input,
+    method: String,
+    image: &Image,
+    truths: (&Image, Option<&Image>),
+    ms: f64,
+) -> Row {
+    let (exact, scene) = truths;
+    Row {
+        scene: scene.map(|s| compare_linear(image, s)),
+        ..row(input, method, "exact", image, exact, ms)
     }
 }
 
@@ -255,7 +283,8 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
     }
     let exact_listed = methods.iter().any(|(_, m)| *m == Method::exact());
     let timed = methods.len() + SWEEP.len() + usize::from(!exact_listed);
-    let per_input = timed as u64 * (runs as u64 + 1) + 1 + filters.len() as u64;
+    // Timed renders, then the exact check, the scene truth and its check, the filters' truths.
+    let per_input = timed as u64 * (runs as u64 + 1) + 3 + filters.len() as u64;
     let bar = ProgressBar::new(per_input * paths.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} renders, {elapsed} {msg}")
@@ -362,20 +391,54 @@ impl Plan<'_> {
         let failed = |method: &str, e: Error| Row::failed(stem.into(), method, e.to_string());
         let mut method_rows: Vec<Option<Row>> = vec![None; self.methods.len()];
 
-        // Box methods against `exact`, each render dropped once measured.
+        // The scene truth, untimed (it is timed again when listed as a method); without it
+        // the box methods have coverage errors only, and its failure is its check row.
+        let scene = SCENE_TRUTH
+            .parse::<Method>()
+            .and_then(|m| crate::render(&input.scene, &m, options));
+        self.bar.inc(1);
+        let scene_image = scene.as_ref().ok();
+        let truths = (&exact, scene_image);
+
+        // Box methods against both truths, each render dropped once measured.
         for (slot, (name, method)) in method_rows.iter_mut().zip(self.methods) {
             if non_box_filter(method).is_some() {
                 continue;
             }
             *slot = Some(if *method == Method::exact() {
-                row(&input, name.clone(), "exact", &exact, &exact, exact_ms)
+                box_row(&input, name.clone(), &exact, truths, exact_ms)
             } else {
                 match timed(method, options) {
-                    Ok((image, ms)) => row(&input, name.clone(), "exact", &image, &exact, ms),
+                    Ok((image, ms)) => box_row(&input, name.clone(), &image, truths, ms),
                     Err(e) => failed(name, e),
                 }
             });
         }
+        let scene_check_name = format!("{SCENE_TRUTH} vs {SCENE_CHECK}");
+        let scene_check_row = match &scene {
+            Ok(truth) => {
+                let check = SCENE_CHECK
+                    .parse::<Method>()
+                    .and_then(|m| crate::render(&input.scene, &m, options));
+                match check {
+                    Ok(image) => row(
+                        &input,
+                        scene_check_name,
+                        SCENE_CHECK,
+                        truth,
+                        &image,
+                        f64::NAN,
+                    ),
+                    Err(e) => failed(&scene_check_name, e),
+                }
+            }
+            Err(e) => failed(
+                &scene_check_name,
+                Error::Method(format!("the scene truth failed: {e}")),
+            ),
+        };
+        self.bar.inc(1);
+        drop(scene);
         let check_name = format!("exact vs {EXACT_CHECK}");
         let check = EXACT_CHECK
             .parse::<Method>()
@@ -421,6 +484,7 @@ impl Plan<'_> {
         }
         let mut rows: Vec<Row> = method_rows.into_iter().flatten().collect();
         rows.push(check_row);
+        rows.push(scene_check_row);
         rows.extend(sweep_rows);
         rows
     }

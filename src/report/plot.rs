@@ -1,7 +1,10 @@
 //! The report's plot: error (linear-light colour RMS) against median time, log–log, one
-//! point per method, one colour per input; the tolerance sweep as hollow points.
+//! point per method against the most accurate truth for its filter (see [`super::points`]),
+//! one colour per input, each input's Pareto front as a line; the tolerance sweep as hollow
+//! points, methods that are their own truth as squares at their verified bound.
 
-use super::{Row, EXACT_CHECK};
+use super::points::{pareto_front, points, Kind, Point};
+use super::Row;
 use crate::{Error, Result};
 use plotters::prelude::*;
 
@@ -15,40 +18,6 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
 ];
-
-/// A plotted point: time, error, label, whether it is a sweep point.
-struct Point {
-    ms: f64,
-    err: f64,
-    label: String,
-    sweep: bool,
-}
-
-fn points(rows: &[Row], fixture: &str) -> Vec<Point> {
-    let check = format!("exact vs {EXACT_CHECK}");
-    rows.iter()
-        .filter(|r| r.fixture == fixture)
-        // `exact` against itself is 0: its point is the check against supersampling.
-        .filter(|r| !(r.method == "exact" && r.truth == "exact"))
-        .map(|r| {
-            let sweep = r.method.starts_with("exact@");
-            let label = if r.method == check {
-                "exact (vs ss64)".to_string()
-            } else if sweep {
-                format!("tol {}", &r.method["exact@".len()..])
-            } else {
-                r.method.clone()
-            };
-            Point {
-                ms: r.median_ms,
-                err: r.color.rms,
-                label,
-                sweep,
-            }
-        })
-        .filter(|p| p.ms.is_finite() && p.ms > 0.0 && p.err.is_finite() && p.err > 0.0)
-        .collect()
-}
 
 /// The plot as SVG text.
 pub fn svg(rows: &[Row]) -> Result<String> {
@@ -85,8 +54,9 @@ pub fn svg(rows: &[Row]) -> Result<String> {
         let (upper, lower) = root.split_vertically(650);
         lower
             .draw(&Text::new(
-                "Filled: methods (box methods against exact; exact against supersample:64:box). \
-                 Hollow: exact at tolerance T px against exact at 1/1024 px.",
+                "Dots: box methods against exact-scene (the scene truth), other filters against \
+                 supersample:128:FILTER. Squares: verified bounds. Hollow: exact at tolerance \
+                 T px against 1/1024 px. Lines: Pareto fronts.",
                 (16, 6),
                 ("sans-serif", 13),
             ))
@@ -112,15 +82,24 @@ pub fn svg(rows: &[Row]) -> Result<String> {
             .map_err(|e| plot_err(&e))?;
         for (i, (name, pts)) in series.iter().enumerate() {
             let color = COLORS[i % COLORS.len()];
+            let front: Vec<(f64, f64)> = pareto_front(pts)
+                .into_iter()
+                .map(|k| (pts[k].ms, pts[k].err))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(front, color.stroke_width(1)))
+                .map_err(|e| plot_err(&e))?;
             chart
                 .draw_series(pts.iter().map(|p| {
-                    let style = if p.sweep {
-                        color.stroke_width(2)
-                    } else {
-                        color.filled()
+                    let mark: DynElement<_, _> = match p.kind {
+                        Kind::Measured => Circle::new((0, 0), 6, color.filled()).into_dyn(),
+                        Kind::Sweep => Circle::new((0, 0), 4, color.stroke_width(2)).into_dyn(),
+                        Kind::Bound => {
+                            Rectangle::new([(-5, -5), (5, 5)], color.filled()).into_dyn()
+                        }
                     };
                     EmptyElement::at((p.ms, p.err))
-                        + Circle::new((0, 0), if p.sweep { 4 } else { 6 }, style)
+                        + mark
                         + Text::new(p.label.clone(), (8, -4), ("sans-serif", 12))
                 }))
                 .map_err(|e| plot_err(&e))?

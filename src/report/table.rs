@@ -1,6 +1,7 @@
 //! The report's rows as CSV and as markdown tables (one per input).
 
-use super::{Machine, EXACT_CHECK};
+use super::points::{pareto_front, points};
+use super::{Machine, EXACT_CHECK, SCENE_CHECK, SCENE_TRUTH};
 use crate::metrics::Errors;
 use std::fmt::Write;
 
@@ -23,6 +24,10 @@ pub struct Row {
     pub coverage: Errors,
     /// Metrics on premultiplied linear-light RGBA.
     pub color: Errors,
+    /// Metrics on premultiplied linear-light RGBA against the scene truth
+    /// ([`super::SCENE_TRUTH`]), for box-filter methods when that truth was rendered:
+    /// conflation where shapes share an edge shows here, not in [`Row::color`].
+    pub scene: Option<Errors>,
     /// Why this input (method empty) or this method on it could not be measured; the other
     /// fields are then empty (NaN, 0).
     pub error: Option<String>,
@@ -47,6 +52,7 @@ impl Row {
             median_ms: f64::NAN,
             coverage: none,
             color: none,
+            scene: None,
             error: Some(error),
         }
     }
@@ -56,7 +62,7 @@ impl Row {
 /// for a measured row; a failed one has only `fixture`, `method` and `error`.
 pub const CSV_HEADER: &str = "fixture,method,median_ms,max_abs,mean_abs_edge,rms,rel_area_err,\
 psnr,width,height,truth,color_max_abs,color_mean_abs_edge,color_rms,color_psnr,color_rel_area_err,\
-error";
+scene_truth,scene_color_max_abs,scene_color_rms,error";
 
 /// Quote a CSV field when it needs it.
 fn field(s: &str) -> String {
@@ -73,7 +79,7 @@ pub fn csv(rows: &[Row]) -> String {
     s.push('\n');
     for r in rows {
         if let Some(e) = &r.error {
-            let empty = ",".repeat(14);
+            let empty = ",".repeat(17);
             let _ = writeln!(
                 s,
                 "{},{}{empty},{}",
@@ -84,9 +90,13 @@ pub fn csv(rows: &[Row]) -> String {
             continue;
         }
         let (c, k) = (&r.coverage, &r.color);
+        let scene = match &r.scene {
+            Some(e) => format!("{},{},{}", field(super::SCENE_TRUTH), e.max_abs, e.rms),
+            None => ",,".into(),
+        };
         let _ = writeln!(
             s,
-            "{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{},{},",
+            "{},{},{:.4},{},{},{},{},{},{},{},{},{},{},{},{},{},{scene},",
             field(&r.fixture),
             field(&r.method),
             r.median_ms,
@@ -118,9 +128,11 @@ fn sci(v: f64) -> String {
     }
 }
 
-/// Milliseconds with three significant figures or so.
+/// Milliseconds with three significant figures or so ("–" when not timed).
 fn ms(v: f64) -> String {
-    if v >= 100.0 {
+    if v.is_nan() {
+        "–".into()
+    } else if v >= 100.0 {
         format!("{v:.0}")
     } else if v >= 10.0 {
         format!("{v:.1}")
@@ -164,10 +176,15 @@ pub fn markdown(
     );
     let _ = writeln!(
         s,
-        "- Ground truth: box-filter methods against `exact`; `exact` itself against \
-         `{EXACT_CHECK}` (row `exact vs {EXACT_CHECK}`); other filters against \
-         `supersample:128:FILTER` (column *truth*). Tolerance sweep: `exact@T` is `exact` at \
-         flattening tolerance T px against `exact` at the default 1/1024 px."
+        "- Ground truth: box-filter methods against two truths. Coverage truth `exact` (each \
+         item's exact coverage composited as alpha; column *truth*), itself checked against \
+         `{EXACT_CHECK}` (row `exact vs {EXACT_CHECK}`); and scene truth `{SCENE_TRUTH}` (the \
+         box-filtered composited scene: where shapes share an edge, compositing coverage as \
+         alpha lets the background bleed through, and that conflation shows only in the \
+         *scene* columns), itself checked against `{SCENE_CHECK}` (row \
+         `{SCENE_TRUTH} vs {SCENE_CHECK}`). Other filters against `supersample:128:FILTER`. \
+         Tolerance sweep: `exact@T` is `exact` at flattening tolerance T px against `exact` \
+         at the default 1/1024 px."
     );
     let _ = writeln!(
         s,
@@ -175,7 +192,10 @@ pub fn markdown(
          the truth covers partly), *RMS*, *PSNR* and *area* (relative area error) on coverage \
          (alpha); *colour max* and *colour RMS* on premultiplied linear-light RGBA. A scene with \
          an opaque background has alpha 1 everywhere, so its coverage columns read 0 and only \
-         the colour columns measure anything. The plot shows colour RMS."
+         the colour columns measure anything. The plot shows colour RMS against the most \
+         accurate truth for each method's filter (the scene truth for box methods), methods \
+         that are their own truth at their verified bound, and each input's *Pareto front*: \
+         the methods no other method beats on both error and time (listed under each table)."
     );
     let has_ts = methods.contains(&"tiny-skia");
     let mut fixtures: Vec<&str> = Vec::new();
@@ -205,12 +225,15 @@ pub fn markdown(
         if has_ts {
             s.push_str(" × tiny-skia |");
         }
-        s.push_str(" max | edge mean | RMS | PSNR dB | area | colour max | colour RMS |\n");
+        s.push_str(
+            " max | edge mean | RMS | PSNR dB | area | colour max | colour RMS \
+             | scene colour max | scene colour RMS |\n",
+        );
         s.push_str("|---|---|--:|");
         if has_ts {
             s.push_str("--:|");
         }
-        s.push_str("--:|--:|--:|--:|--:|--:|--:|\n");
+        s.push_str("--:|--:|--:|--:|--:|--:|--:|--:|--:|\n");
         for r in rs {
             let _ = write!(
                 s,
@@ -221,16 +244,20 @@ pub fn markdown(
             );
             if has_ts {
                 match ts {
-                    Some(t) if t > 0.0 => {
+                    Some(t) if t > 0.0 && r.median_ms.is_finite() => {
                         let _ = write!(s, " {:.2} |", r.median_ms / t);
                     }
                     _ => s.push_str(" – |"),
                 }
             }
             let (c, k) = (&r.coverage, &r.color);
+            let (scene_max, scene_rms) = match &r.scene {
+                Some(e) => (sci(e.max_abs), sci(e.rms)),
+                None => ("–".into(), "–".into()),
+            };
             let _ = writeln!(
                 s,
-                " {} | {} | {} | {} | {} | {} | {} |",
+                " {} | {} | {} | {} | {} | {} | {} | {scene_max} | {scene_rms} |",
                 sci(c.max_abs),
                 sci(c.mean_abs_edge),
                 sci(c.rms),
@@ -239,6 +266,14 @@ pub fn markdown(
                 sci(k.max_abs),
                 sci(k.rms),
             );
+        }
+        let pts = points(rows, fx);
+        let front: Vec<String> = pareto_front(&pts)
+            .into_iter()
+            .map(|i| format!("`{}`", pts[i].label))
+            .collect();
+        if !front.is_empty() {
+            let _ = writeln!(s, "\nPareto front (fastest first): {}.", front.join(" → "));
         }
         if !failed.is_empty() {
             s.push('\n');

@@ -282,9 +282,10 @@ pub fn run(config: &Config) -> Result<Vec<Row>> {
         }
     }
     let exact_listed = methods.iter().any(|(_, m)| *m == Method::exact());
-    let timed = methods.len() + SWEEP.len() + usize::from(!exact_listed);
-    // Timed renders, then the exact check, the scene truth and its check, the filters' truths.
-    let per_input = timed as u64 * (runs as u64 + 1) + 3 + filters.len() as u64;
+    // Timed renders (the methods, the sweep, the two truths), then the two checks and the
+    // other filters' truths.
+    let timed = methods.len() + SWEEP.len() + usize::from(!exact_listed) + 1;
+    let per_input = timed as u64 * (runs as u64 + 1) + 2 + filters.len() as u64;
     let bar = ProgressBar::new(per_input * paths.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} renders, {elapsed} {msg}")
@@ -391,13 +392,13 @@ impl Plan<'_> {
         let failed = |method: &str, e: Error| Row::failed(stem.into(), method, e.to_string());
         let mut method_rows: Vec<Option<Row>> = vec![None; self.methods.len()];
 
-        // The scene truth, untimed (it is timed again when listed as a method); without it
-        // the box methods have coverage errors only, and its failure is its check row.
+        // The scene truth, timed (its check row carries the time, as the exact check's
+        // does); without it the box methods have coverage errors only, and its failure is
+        // its check row.
         let scene = SCENE_TRUTH
             .parse::<Method>()
-            .and_then(|m| crate::render(&input.scene, &m, options));
-        self.bar.inc(1);
-        let scene_image = scene.as_ref().ok();
+            .and_then(|m| timed(&m, options));
+        let scene_image = scene.as_ref().ok().map(|(image, _)| image);
         let truths = (&exact, scene_image);
 
         // Box methods against both truths, each render dropped once measured.
@@ -416,7 +417,7 @@ impl Plan<'_> {
         }
         let scene_check_name = format!("{SCENE_TRUTH} vs {SCENE_CHECK}");
         let scene_check_row = match &scene {
-            Ok(truth) => {
+            Ok((truth, scene_ms)) => {
                 let check = SCENE_CHECK
                     .parse::<Method>()
                     .and_then(|m| crate::render(&input.scene, &m, options));
@@ -427,7 +428,7 @@ impl Plan<'_> {
                         SCENE_CHECK,
                         truth,
                         &image,
-                        f64::NAN,
+                        *scene_ms,
                     ),
                     Err(e) => failed(&scene_check_name, e),
                 }

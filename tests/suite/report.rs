@@ -72,6 +72,7 @@ fn report_writes_csv_markdown_and_plot() {
         "point",
         "tiny-skia",
         "exact vs supersample:64:box",
+        "exact-scene vs ssaa:64:box",
         "exact@1",
         "exact@1/4",
         "exact@1/16",
@@ -100,6 +101,21 @@ fn report_writes_csv_markdown_and_plot() {
         );
         let check = num(get("exact vs supersample:64:box"), "max_abs");
         assert!(check < 0.05, "{fixture}: exact vs supersampling {check}");
+        // The scene truth against supersampling of the scene: within exact-scene's tested
+        // bound of 1.25/N per channel.
+        let scene_check = num(get("exact-scene vs ssaa:64:box"), "color_max_abs");
+        assert!(
+            scene_check <= 1.25 / 64.0,
+            "{fixture}: scene check {scene_check}"
+        );
+        // Box methods carry their error against the scene truth too: point's is large,
+        // exact's (its conflation only) smaller.
+        let scene = |m: &str| num(get(m), "scene_color_rms");
+        assert!(
+            scene("point") > 4.0 * scene("exact"),
+            "{fixture}: point vs exact, scene RMS"
+        );
+        assert_eq!(get("exact-scene vs ssaa:64:box")[col("scene_truth")], "");
     }
     for r in &rows {
         let v = num(r, "rel_area_err");

@@ -626,8 +626,9 @@ fn report_with_a_broken_input_measures_the_others() {
             assert_eq!(bad_rows.len(), 1, "{what}: {rows:?}");
             assert!(!bad_rows[0]["error"].is_empty(), "{what}: {rows:?}");
             assert!(bad_rows[0]["median_ms"].is_empty(), "{what}: {rows:?}");
-            // exact, point, the check against supersampling and four sweep tolerances.
-            assert_eq!(good_rows.len(), 7, "{what}: {rows:?}");
+            // exact, point, the checks of both truths against supersampling and four sweep
+            // tolerances.
+            assert_eq!(good_rows.len(), 8, "{what}: {rows:?}");
             for row in good_rows {
                 assert_eq!(row["fixture"], "good", "{what}");
                 assert!(row["error"].is_empty(), "{what}: {row:?}");

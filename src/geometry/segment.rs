@@ -134,6 +134,13 @@ impl ActiveSegments {
         self.active.clear();
     }
 
+    /// Begin a sweep over the segments `other` was started with (copied, already sorted).
+    pub fn start_like(&mut self, other: &ActiveSegments) {
+        self.segments.clone_from(&other.segments);
+        self.next = 0;
+        self.active.clear();
+    }
+
     /// Whether there is no non-horizontal segment at all.
     pub fn is_empty(&self) -> bool {
         self.segments.is_empty()

@@ -469,13 +469,13 @@ impl Scratch {
         clamp: bool,
         out: &mut Coverage,
     ) {
-        let ends = || lines.iter().map(|l| (l.p0, l.p1));
-        self.samples.active.start(ends());
+        self.samples.active.start(lines.iter().map(|l| (l.p0, l.p1)));
         if self.samples.active.is_empty() {
             // Horizontal segments alone change no winding number: nothing is inside.
             return;
         }
-        self.centre.active.start(ends());
+        // The same segments, sorted once.
+        self.centre.active.start_like(&self.samples.active);
         // Only the requested rows are written.
         touched_runs(lines, (w, h), &rows, kernel.dilate, &mut self.touched);
         self.touched.sort_unstable();

@@ -63,14 +63,16 @@ impl Image {
 /// time rather than 4 KiB (a fault costs microseconds in a virtual machine, and a 1024²
 /// canvas has 4,096 pages of 4 KiB).
 fn zeroed_pixels(n: usize) -> Vec<[f32; 4]> {
+    // Zeroed by the allocator (fresh pages from the kernel for a buffer this size), so pages
+    // the render never writes are never made resident.
+    let v = vec![[0.0; 4]; n];
     #[cfg(target_os = "linux")]
     if n * 16 >= 4 << 20 {
-        let mut v: Vec<[f32; 4]> = Vec::with_capacity(n);
-        let (start, len) = (v.as_mut_ptr() as usize, n * 16);
         // Whole pages inside the allocation.
         let page = 4096;
+        let start = v.as_ptr() as usize;
         let first = start.next_multiple_of(page);
-        let end = (start + len) / page * page;
+        let end = (start + n * 16) / page * page;
         if end > first {
             // SAFETY: the range lies inside `v`'s own allocation, which nothing else
             // references; MADV_HUGEPAGE only advises the kernel and changes no contents.
@@ -78,10 +80,8 @@ fn zeroed_pixels(n: usize) -> Vec<[f32; 4]> {
                 libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
             }
         }
-        v.resize(n, [0.0; 4]);
-        return v;
     }
-    vec![[0.0; 4]; n]
+    v
 }
 
 /// An axis-aligned rectangle of pixels `x0..x1 × y0..y1` written to in a layer.

@@ -88,6 +88,7 @@ fn scenes(c: &mut Criterion) {
             "supersample:16:box",
             "cone",
             "abuffer:16:rgss",
+            "exact-scene",
             "ssaa:4:box",
         ] {
             let m: Method = method.parse().unwrap();

@@ -469,7 +469,9 @@ impl Scratch {
         clamp: bool,
         out: &mut Coverage,
     ) {
-        self.samples.active.start(lines.iter().map(|l| (l.p0, l.p1)));
+        self.samples
+            .active
+            .start(lines.iter().map(|l| (l.p0, l.p1)));
         if self.samples.active.is_empty() {
             // Horizontal segments alone change no winding number: nothing is inside.
             return;

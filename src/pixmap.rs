@@ -20,7 +20,7 @@ use crate::composite::{over, premultiplied, quantise};
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, ExactEngine, FillRegion, PrimitiveRegion};
-use crate::geometry::{flatten, FillRule, Path, Primitive, StrokeStyle, Style, DEFAULT_TOLERANCE};
+use crate::geometry::{FillRule, Path, Primitive, StrokeStyle, Style, DEFAULT_TOLERANCE};
 use crate::pipeline::{outline, MAX_CANVAS_PIXELS, MAX_CANVAS_SIDE};
 use crate::scene::Color;
 use crate::{ColorSpace, Error, Result};
@@ -256,11 +256,11 @@ impl Rasterizer {
         } else {
             let canvas = DVec2::new(w as f64, h as f64);
             let outline = outline(path, style, transform, self.tolerance, canvas);
-            if !outline.path.is_finite() {
+            if !outline.is_finite() {
                 return;
             }
             self.edges.reset(w, h);
-            flatten(&outline.path, self.tolerance, &mut self.edges);
+            outline.flatten_into(self.tolerance, &mut self.edges);
             let region = FillRegion::whole(&self.edges, outline.rule);
             self.engine.fill(&region, &mut self.coverage);
         }

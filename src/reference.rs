@@ -219,7 +219,7 @@ fn item(
 ) -> Option<Item> {
     let canvas = DVec2::new(w as f64, h as f64);
     let outline = device_outline(shape, transform, tolerance, canvas);
-    let path = to_skia_path(&within_reach(&outline.path, w as f64, h as f64))?;
+    let path = to_skia_path(&within_reach(&outline.device_path(), w as f64, h as f64))?;
     let mut paint = sk::Paint {
         shader: skia_shader(&shape.paint, transform)?,
         ..sk::Paint::default()

@@ -34,7 +34,7 @@ use crate::budget::{bytes_of, Budget};
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, FillRegion};
-use crate::geometry::{flatten, FillRule, Line, Path};
+use crate::geometry::{flatten_transformed, FillRule, Line, Path};
 use crate::pipeline::DisplayList;
 use crate::scene::ClipShape;
 use crate::{Error, Result};
@@ -303,7 +303,7 @@ impl Leaf {
         }
         let (w, h) = (edges.width(), edges.height());
         edges.reset(w, h);
-        flatten(&path.transformed(&transform), tolerance, edges);
+        flatten_transformed(path, &transform, tolerance, edges);
         if let Some(refusal) = edges.take_refusal() {
             return Err(refusal);
         }

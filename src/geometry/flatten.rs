@@ -8,7 +8,7 @@
 //! perimeter (π px) lies in one pixel.
 use super::{Line, LineSink};
 use super::{Path, PathEl};
-use glam::DVec2;
+use glam::{DAffine2, DVec2};
 use lyon_geom::{point, CubicBezierSegment, LineSegment, QuadraticBezierSegment};
 
 /// Default flattening tolerance in device pixels: 1/1024 px. The curve error of a pixel's
@@ -23,7 +23,21 @@ pub const DEFAULT_TOLERANCE: f64 = 1.0 / 1024.0;
 /// which clips them as they come), closing every contour (fill semantics). Segments of zero
 /// length are kept out.
 pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
+    flatten_transformed(path, &DAffine2::IDENTITY, tolerance, out);
+}
+
+/// [`flatten`] of `path` mapped through `transform`, without a mapped copy of the path: each
+/// point is mapped as it is read (exact for Béziers: the image of a curve under an affine map
+/// is the curve of the mapped control points), so the lines are those of
+/// `flatten(&path.transformed(transform), …)`, bit for bit.
+pub fn flatten_transformed(
+    path: &Path,
+    transform: &DAffine2,
+    tolerance: f64,
+    out: &mut impl LineSink,
+) {
     let tolerance = tolerance.max(1e-9);
+    let m = |p: DVec2| transform.transform_point2(p);
     let mut start = DVec2::ZERO;
     let mut current = DVec2::ZERO;
     let mut open = false;
@@ -35,6 +49,7 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
     for el in path.elements() {
         match *el {
             PathEl::MoveTo(p) => {
+                let p = m(p);
                 if open {
                     push(out, current, start);
                 }
@@ -43,16 +58,19 @@ pub fn flatten(path: &Path, tolerance: f64, out: &mut impl LineSink) {
                 open = true;
             }
             PathEl::LineTo(p) => {
+                let p = m(p);
                 push(out, current, p);
                 current = p;
                 open = true;
             }
             PathEl::QuadTo(c, p) => {
+                let (c, p) = (m(c), m(p));
                 curve(out, &[current, c, p], tolerance, 0);
                 current = p;
                 open = true;
             }
             PathEl::CubicTo(c1, c2, p) => {
+                let (c1, c2, p) = (m(c1), m(c2), m(p));
                 curve(out, &[current, c1, c2, p], tolerance, 0);
                 current = p;
                 open = true;

@@ -11,7 +11,7 @@ mod stroke;
 mod style;
 
 pub use dash::visible_length;
-pub use flatten::{flatten, DEFAULT_TOLERANCE};
+pub use flatten::{flatten, flatten_transformed, DEFAULT_TOLERANCE};
 pub use path::{Path, PathEl};
 pub use primitive::{circle_of, rect_of, Primitive, PrimitiveKind};
 pub use segment::{x_at, y_at, ActiveSegments, Line, LineSink, Segment};

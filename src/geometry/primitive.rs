@@ -78,28 +78,15 @@ impl Primitive {
     pub fn recognise(path: &Path, style: &Style, transform: DAffine2) -> Option<Primitive> {
         match style {
             Style::Fill(_) => {
-                // A rectangle is lines only and a circle cubics only, after one move: a path
-                // that mixes them, or has quadratics or several moves, is neither, and need
-                // not be transformed to be told apart.
-                let (mut lines, mut cubics, mut moves) = (false, false, 0);
-                for el in path.elements() {
-                    match el {
-                        PathEl::MoveTo(_) => moves += 1,
-                        PathEl::LineTo(_) => lines = true,
-                        PathEl::CubicTo(..) => cubics = true,
-                        PathEl::QuadTo(..) => return None,
-                        PathEl::Close => {}
+                // A rectangle is a move, at most four lines and a close; a circle is a move
+                // and cubics only (told apart at its first arc that is not one, without a
+                // mapped copy of the path).
+                if path.elements().len() <= 6 {
+                    if let Some((min, max)) = rect_of(&path.transformed(&transform)) {
+                        return Some(Primitive::Rect { min, max });
                     }
                 }
-                // A rectangle is at most a move, four lines and a close.
-                if moves != 1 || (lines && cubics) || (lines && path.elements().len() > 6) {
-                    return None;
-                }
-                let device = path.transformed(&transform);
-                if let Some((min, max)) = rect_of(&device) {
-                    return Some(Primitive::Rect { min, max });
-                }
-                circle_of(&device).map(|(center, r)| Primitive::Circle {
+                mapped_circle_of(path, &transform).map(|(center, r)| Primitive::Circle {
                     center,
                     inner: 0.0,
                     outer: r,
@@ -237,34 +224,41 @@ pub fn rect_of(path: &Path) -> Option<(DVec2, DVec2)> {
 /// within 1.1e-7·r of the circle, so drawing the true circle instead changes a pixel's
 /// coverage by at most about 1e-7·r px² per pixel of perimeter.
 pub fn circle_of(path: &Path) -> Option<(DVec2, f64)> {
+    mapped_circle_of(path, &DAffine2::IDENTITY)
+}
+
+/// [`circle_of`] for `path` mapped through `transform`, reading the points as it goes (no
+/// mapped copy of the path: a long path that is no circle is told apart at its first arc).
+fn mapped_circle_of(path: &Path, transform: &DAffine2) -> Option<(DVec2, f64)> {
+    let m = |p: DVec2| transform.transform_point2(p);
     let els = path.elements();
     let PathEl::MoveTo(start) = *els.first()? else {
         return None;
     };
+    let start = m(start);
     let body = match els.last() {
         Some(PathEl::Close) => &els[1..els.len() - 1],
         _ => &els[1..],
     };
-    let mut arcs = Vec::with_capacity(body.len());
-    for el in body {
-        let PathEl::CubicTo(c1, c2, p) = *el else {
-            return None;
-        };
-        arcs.push((c1, c2, p));
-    }
-    let n = arcs.len();
+    let n = body.len();
+    let arc = |i: usize| match body[i] {
+        PathEl::CubicTo(c1, c2, p) => Some((m(c1), m(c2), m(p))),
+        _ => None,
+    };
     if n < 16 {
         return None;
     }
-    let center = circumcenter(start, arcs[n / 3 - 1].2, arcs[2 * n / 3 - 1].2)?;
+    let end = |i: usize| arc(i).map(|a| a.2);
+    let center = circumcenter(start, end(n / 3 - 1)?, end(2 * n / 3 - 1)?)?;
     let r = (start - center).length();
-    if !(r > 0.0 && r.is_finite()) || (arcs[n - 1].2 - start).length() > SAME * r {
+    if !(r > 0.0 && r.is_finite()) || (end(n - 1)? - start).length() > SAME * r {
         return None;
     }
     let perp = |v: DVec2| DVec2::new(-v.y, v.x);
     let mut a = start;
     let mut turned = 0.0;
-    for &(c1, c2, b) in &arcs {
+    for i in 0..n {
+        let (c1, c2, b) = arc(i)?;
         let (u, v) = (a - center, b - center);
         if (v.length() - r).abs() > SAME * r {
             return None;

@@ -7,9 +7,12 @@
 //! (stroking included) is [`device_outline`], which renderers call where it suits them — the
 //! coverage engines call it on worker threads.
 
-use crate::geometry::{stroke_outline, FillRule, Path, Primitive, Style};
+use crate::geometry::{
+    flatten_transformed, stroke_outline, FillRule, LineSink, Path, Primitive, Style,
+};
 use crate::scene::{BlendMode, ClipPath, Group, Mask, MaskKind, Node, Scene, Shape};
 use glam::{DAffine2, DVec2};
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -139,13 +142,41 @@ impl<'a> DisplayList<'a> {
     }
 }
 
-/// A draw item as a filled outline in device pixels.
+/// A draw item as a filled outline: `path` mapped through `transform` is the outline in
+/// device pixels. A fill keeps the item's own path (no copy is made: the transform is applied
+/// while flattening, see [`Outline::flatten_into`]); a stroke holds its outline.
 #[derive(Clone, Debug)]
-pub struct Outline {
-    /// The outline, in device pixels.
-    pub path: Path,
+pub struct Outline<'a> {
+    /// The outline before `transform`.
+    pub path: Cow<'a, Path>,
+    /// The map to device pixels.
+    pub transform: DAffine2,
     /// The rule it is filled with (nonzero for strokes).
     pub rule: FillRule,
+}
+
+impl Outline<'_> {
+    /// Append the outline's lines in device pixels to `out` (see [`flatten_transformed`]).
+    pub fn flatten_into(&self, tolerance: f64, out: &mut impl LineSink) {
+        flatten_transformed(&self.path, &self.transform, tolerance, out);
+    }
+
+    /// The outline as a path in device pixels (a copy, unless the transform is the identity).
+    pub fn device_path(&self) -> Cow<'_, Path> {
+        if self.transform == DAffine2::IDENTITY {
+            Cow::Borrowed(&*self.path)
+        } else {
+            Cow::Owned(self.path.transformed(&self.transform))
+        }
+    }
+
+    /// Whether every point is finite in device pixels.
+    pub fn is_finite(&self) -> bool {
+        let t = self.transform;
+        self.path
+            .points()
+            .all(|p| t.transform_point2(p).is_finite())
+    }
 }
 
 /// The device-space outline of `shape` under `transform`: see [`outline`].
@@ -154,7 +185,7 @@ pub fn device_outline(
     transform: DAffine2,
     tolerance: f64,
     canvas: DVec2,
-) -> Outline {
+) -> Outline<'_> {
     outline(&shape.path, &shape.style, transform, tolerance, canvas)
 }
 
@@ -166,29 +197,35 @@ pub fn device_outline(
 /// only where they can reach the `canvas` (its size in device pixels). A stroked circle
 /// (recognised from its geometry, see [`Primitive`]) is the exact ring between two circles,
 /// or a disc when the pen is wider than its diameter.
-pub fn outline(
-    path: &Path,
+pub fn outline<'a>(
+    path: &'a Path,
     style: &Style,
     transform: DAffine2,
     tolerance: f64,
     canvas: DVec2,
-) -> Outline {
+) -> Outline<'a> {
     match style {
         Style::Fill(rule) => Outline {
-            path: path.transformed(&transform),
+            path: Cow::Borrowed(path),
+            transform,
             rule: *rule,
         },
         Style::Stroke(stroke) => {
             let ring = Primitive::recognise(path, style, transform).and_then(|p| p.ring_outline());
             if let Some((path, rule)) = ring {
-                return Outline { path, rule };
+                return Outline {
+                    path: Cow::Owned(path),
+                    transform: DAffine2::IDENTITY,
+                    rule,
+                };
             }
             let m = transform.matrix2;
             let max_scale = m.x_axis.length().max(m.y_axis.length());
             let visible = canvas_in_user_space(transform, canvas);
             let outline = stroke_outline(path, stroke, 0.5 * tolerance / max_scale, visible);
             Outline {
-                path: outline.transformed(&transform),
+                path: Cow::Owned(outline),
+                transform,
                 rule: FillRule::NonZero,
             }
         }

@@ -8,7 +8,7 @@ use crate::clip::{ClipScratch, Clips};
 use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, FillRegion, PrimitiveRegion};
-use crate::geometry::{flatten, FillRule, Line, Primitive};
+use crate::geometry::{FillRule, Line, Primitive};
 use crate::scene::Shape;
 use crate::shading::Shading;
 use crate::Result;
@@ -185,7 +185,7 @@ impl Prepared {
         let outline = outline(&shape.path, &shape.style, transform, tolerance, canvas);
         let edges = &mut scratch.edges;
         edges.reset(width, height);
-        flatten(&outline.path, tolerance, edges);
+        outline.flatten_into(tolerance, edges);
         if let Some(refusal) = edges.take_refusal() {
             self.clear();
             return Err(refusal);

@@ -13,7 +13,7 @@ use super::shaded_span;
 use crate::budget::Budget;
 use crate::clip::{formulas, Formula};
 use crate::edges::Edges;
-use crate::geometry::{flatten, FillRule, Line};
+use crate::geometry::{flatten_transformed, FillRule, Line};
 use crate::pipeline::DisplayList;
 use crate::shading::Shading;
 use crate::Result;
@@ -48,7 +48,7 @@ impl ClipLeaves {
         let made = formulas(list, &mut |path, transform, rule| {
             edges.reset(w, h);
             if transform.is_finite() && transform.matrix2.determinant() != 0.0 {
-                flatten(&path.transformed(&transform), tolerance, &mut edges);
+                flatten_transformed(path, &transform, tolerance, &mut edges);
             }
             if let Some(refusal) = edges.take_refusal() {
                 return Err(refusal);

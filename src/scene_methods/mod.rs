@@ -25,7 +25,7 @@ use crate::budget::Budget;
 use crate::composite::Image;
 use crate::edges::Edges;
 use crate::engine::Filter;
-use crate::geometry::{flatten, FillRule, Line};
+use crate::geometry::{FillRule, Line};
 use crate::pipeline::{canvas_size, device_outline, display_list, Command, RenderOptions};
 use crate::scene::{BlendMode, MaskKind, Scene};
 use crate::shading::Shading;
@@ -137,7 +137,7 @@ fn prepare(
             |edges, &(shape, transform, clip)| {
                 let outline = device_outline(shape, transform, options.tolerance, canvas);
                 edges.reset(w, h);
-                flatten(&outline.path, options.tolerance, edges);
+                outline.flatten_into(options.tolerance, edges);
                 if let Some(refusal) = edges.take_refusal() {
                     return Err(refusal);
                 }

@@ -8,8 +8,6 @@
 //! `· s` and `⌊·⌋` is monotone in IEEE arithmetic, rounding included), so placing the items
 //! by `b` and then sorting each bucket by height gives the exact order. One pass to count,
 //! one to place, one over the buckets: about three reads and one scattered write an item,
-//! (past 16,384 items, two such placings, by the top bits of `b` and then by the rest, so
-//! that each writes to at most about 1,024 places at once and stays in cache),
 //! where a comparison sort of 10⁵ events takes seventeen passes' worth, and a radix sort on
 //! the 64 bits of a height six. Heights spread over `[0, 1]` put O(1) items in a bucket; a
 //! bucket that gets many (heights within `1/n` of the range of each other) is merge-sorted,
@@ -33,8 +31,6 @@ pub(super) struct Heights {
     placed: Vec<(f64, u32)>,
     /// Per bucket: its count, then where it ends in `placed`.
     ends: Vec<u32>,
-    /// The same for the top buckets of a two-level sort.
-    tops: Vec<u32>,
     /// The most items the standard library's merge sort was charged for: it allocates up
     /// to one buffer of the items while it runs.
     merge: usize,
@@ -45,23 +41,18 @@ impl Heights {
     pub(super) fn growth(&self, n: usize) -> u64 {
         growth::<(f64, u32)>(self.placed.capacity(), n)
             + growth::<u32>(self.ends.capacity(), n)
-            + growth::<u32>(self.tops.capacity(), TOP_BUCKETS.min(n))
             + growth::<(f64, u32)>(self.merge, n)
     }
 
     /// The bytes charged for the buffers so far, the merge sort's included.
     pub(super) fn held(&self) -> u64 {
-        held(&self.placed)
-            + held(&self.ends)
-            + held(&self.tops)
-            + bytes_of::<(f64, u32)>(self.merge)
+        held(&self.placed) + held(&self.ends) + bytes_of::<(f64, u32)>(self.merge)
     }
 
     /// Room for `n` items (after [`Self::growth`] was charged).
     pub(super) fn reserve(&mut self, n: usize) {
         reserve(&mut self.placed, n);
         reserve(&mut self.ends, n);
-        reserve(&mut self.tops, TOP_BUCKETS.min(n));
         self.merge = target(self.merge, n);
     }
 
@@ -90,83 +81,36 @@ impl Heights {
         }
         // `b(y)`, clamped to the last bucket (`y = hi` lands at n).
         let bucket = |y: f64| (((y - lo) * scale) as usize).min(n - 1);
-        self.placed.resize(n, (0.0, 0));
-        if n <= ONE_LEVEL {
-            place(items, &mut self.placed, bucket, n, &mut self.ends);
-            sort_buckets(&mut self.placed, &self.ends);
-            std::mem::swap(items, &mut self.placed);
-            return;
+        let ends = &mut self.ends;
+        ends.clear();
+        ends.resize(n, 0);
+        for e in items.iter() {
+            ends[bucket(e.0)] += 1;
         }
-        // Two levels, so that each scatter writes to few places at once (a line of each
-        // stays in cache): by the top bits of `b` into `placed`, then each top bucket by the
-        // rest of `b` back into `items`. Both keys are monotone in `y` with `b`.
-        let shift = (n.div_ceil(TOP_BUCKETS))
-            .next_power_of_two()
-            .trailing_zeros();
-        let tops = ((n - 1) >> shift) + 1;
-        place(
-            items,
-            &mut self.placed,
-            |y| bucket(y) >> shift,
-            tops,
-            &mut self.tops,
-        );
+        // Counts to first positions; placing an item moves its bucket's position on, so that
+        // afterwards `ends[b]` is where bucket b ends.
+        let mut first = 0;
+        for c in ends.iter_mut() {
+            (*c, first) = (first, first + *c);
+        }
+        self.placed.resize(n, (0.0, 0));
+        for e in items.iter() {
+            let at = &mut ends[bucket(e.0)];
+            self.placed[*at as usize] = *e;
+            *at += 1;
+        }
+        // Each bucket in order of height (stable: equal heights were placed in order).
         let mut start = 0;
-        for t in 0..tops {
-            let end = self.tops[t] as usize;
-            let base = t << shift;
-            let (from, to) = (&self.placed[start..end], &mut items[start..end]);
-            place(from, to, |y| bucket(y) - base, 1 << shift, &mut self.ends);
-            sort_buckets(to, &self.ends);
+        for &end in ends.iter() {
+            let end = end as usize;
+            match end - start {
+                0 | 1 => {}
+                2..=SMALL_BUCKET => insertion_sort(&mut self.placed[start..end]),
+                _ => sort_run(&mut self.placed[start..end]),
+            }
             start = end;
         }
-    }
-}
-
-/// One-level bucket sorts up to this many items; past it, two levels of at most about
-/// this many top buckets each.
-const ONE_LEVEL: usize = 1 << 14;
-const TOP_BUCKETS: usize = 1 << 10;
-
-/// Stable counting sort of `from` into `to` by `key` (below `buckets`, monotone in the
-/// height): one pass to count, one to place. Afterwards `ends[k]` is where bucket `k` ends in
-/// `to`.
-fn place(
-    from: &[(f64, u32)],
-    to: &mut [(f64, u32)],
-    key: impl Fn(f64) -> usize,
-    buckets: usize,
-    ends: &mut Vec<u32>,
-) {
-    ends.clear();
-    ends.resize(buckets, 0);
-    for e in from {
-        ends[key(e.0)] += 1;
-    }
-    // Counts to first positions; placing an item moves its bucket's position on, so that
-    // afterwards `ends[b]` is where bucket b ends.
-    let mut first = 0;
-    for c in ends.iter_mut() {
-        (*c, first) = (first, first + *c);
-    }
-    for e in from {
-        let at = &mut ends[key(e.0)];
-        to[*at as usize] = *e;
-        *at += 1;
-    }
-}
-
-/// Sort each bucket of `items` (bucket `k` ends at `ends[k]`) by height, stably.
-fn sort_buckets(items: &mut [(f64, u32)], ends: &[u32]) {
-    let mut start = 0;
-    for &end in ends {
-        let end = end as usize;
-        match end - start {
-            0 | 1 => {}
-            2..=SMALL_BUCKET => insertion_sort(&mut items[start..end]),
-            _ => sort_run(&mut items[start..end]),
-        }
-        start = end;
+        std::mem::swap(items, &mut self.placed);
     }
 }
 
@@ -231,11 +175,9 @@ mod tests {
             state
         };
         let mut heights = Heights::default();
-        for (case, n) in [
-            0, 1, 5, 256, 3000, 2999, 257, 5000, 4000, 40_000, 30_000, 70_001,
-        ]
-        .into_iter()
-        .enumerate()
+        for (case, n) in [0, 1, 5, 256, 3000, 2999, 257, 5000, 4000]
+            .into_iter()
+            .enumerate()
         {
             // Heights with many repeats, both zeros, tiny and huge magnitudes, negatives.
             let pool = [0.0, -0.0, 1.0, 0.5, 1e-300, 5e-324, -2.5, 0.1, 1e300, 0.75];
@@ -245,9 +187,9 @@ mod tests {
                     let u = (r >> 11) as f64 / (1u64 << 53) as f64;
                     let y = match case {
                         // Spread over [0, 1], as in a pixel: O(1) an bucket.
-                        7 | 9 => u,
+                        7 => u,
                         // Most within 1e-12 of 0.5: one bucket gets nearly all.
-                        8 | 10 if r % 8 != 0 => 0.5 + 1e-12 * u,
+                        8 if r % 8 != 0 => 0.5 + 1e-12 * u,
                         _ if r % 3 == 0 => pool[(r >> 8) as usize % pool.len()],
                         _ => u,
                     };

@@ -145,8 +145,10 @@ impl PixelWalk {
     }
 
     /// Walk `lines`, the segments of one item filled by `rule`, through the rows `rows`
-    /// (those the resolved pixels were indexed for): its pieces in resolved pixels, tagged
-    /// `step`, its jumps on their left sides and its carries into them.
+    /// (those the resolved pixels were indexed for) but the first 64 of them whose bit in
+    /// `rows_walked` is clear: its pieces in resolved pixels, tagged `step`, its jumps on
+    /// their left sides and its carries into them. A row left out gets no pairs for the
+    /// item, so its carries there matter to no pixel.
     pub fn walk_item(
         &mut self,
         lines: &[Line],
@@ -154,6 +156,7 @@ impl PixelWalk {
         step: u32,
         w: u32,
         rows: &Range<u32>,
+        rows_walked: u64,
     ) -> Result<()> {
         self.item_pairs.clear();
         self.events.clear();
@@ -172,7 +175,8 @@ impl PixelWalk {
             let r1 = (b.y.ceil() as i64).min(rows.end as i64);
             for r in r0..r1 {
                 let ry = (r - rows.start as i64) as u32;
-                if self.row_start[ry as usize] == self.row_start[ry as usize + 1] {
+                let skipped = rows_walked.checked_shr(ry).is_some_and(|m| m & 1 == 0);
+                if skipped || self.row_start[ry as usize] == self.row_start[ry as usize + 1] {
                     continue;
                 }
                 let (ya, yb) = (a.y.max(r as f64), b.y.min(r as f64 + 1.0));

@@ -98,7 +98,7 @@ impl ExactCut {
         }
         walk.index(w, rows.len())?;
         for (k, leaf) in leaves.iter().enumerate() {
-            walk.walk_item(leaf.lines, leaf.rule, k as u32, w, &rows)?;
+            walk.walk_item(leaf.lines, leaf.rule, k as u32, w, &rows, u64::MAX)?;
         }
         let (budget, charged) = (&*self.budget, &mut self.charged);
         let tagged: Vec<(u32, u32)> = (0..walk.pairs.len() as u32)

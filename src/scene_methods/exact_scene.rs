@@ -354,22 +354,30 @@ impl Band {
         }
         self.index_resolved(w, rows.len())?;
         // Only items with a cell in a resolved pixel have pieces there (an item without
-        // one has a constant coverage in it, the exact engine's span or nothing); their
-        // cells are in paint order.
-        let mut last = NONE;
-        for k in 0..self.cells.len() {
-            let (s, c) = self.cells[k];
-            if s != last && self.resolved_of[((c.y - rows.start) * w + c.x) as usize] != NONE {
-                last = s;
-                if let Step::Draw(i) = prepared.steps[s as usize] {
-                    let item = &prepared.items[i];
-                    if item.clip.is_some() {
-                        // Composited by its exact coverage of shape ∩ clip, as alpha.
-                        continue;
-                    }
-                    let lines = band_lines(item, rows.start / BAND_ROWS);
-                    self.walk.walk_item(lines, item.rule, s, w, &rows)?;
+        // one has a constant coverage in it, the exact engine's span or nothing), and only
+        // in the rows of those cells; their cells are in paint order.
+        let mut k = 0;
+        while k < self.cells.len() {
+            let s = self.cells[k].0;
+            let mut rows_walked = 0u64;
+            while let Some(&(_, c)) = self.cells.get(k).filter(|e| e.0 == s) {
+                if self.resolved_of[((c.y - rows.start) * w + c.x) as usize] != NONE {
+                    rows_walked |= 1 << (c.y - rows.start);
                 }
+                k += 1;
+            }
+            if rows_walked == 0 {
+                continue;
+            }
+            if let Step::Draw(i) = prepared.steps[s as usize] {
+                let item = &prepared.items[i];
+                if item.clip.is_some() {
+                    // Composited by its exact coverage of shape ∩ clip, as alpha.
+                    continue;
+                }
+                let lines = band_lines(item, rows.start / BAND_ROWS);
+                self.walk
+                    .walk_item(lines, item.rule, s, w, &rows, rows_walked)?;
             }
         }
         self.gather_entries(w, rows.start)?;

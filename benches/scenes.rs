@@ -142,15 +142,15 @@ fn scenes(c: &mut Criterion) {
         group.bench_function(BenchmarkId::from_parameter("exact-1-thread"), |b| {
             b.iter(|| render_with_engine(black_box(&scene), &mut engine, &options).unwrap())
         });
-        // The competitors fill the same outlines without clip paths (the tiny-skia reference
-        // refuses them and vello_cpu is fed no clip layers): the icon sheet has a few
+        // The competitors fill the same outlines; tiny-skia with the clip paths as masks,
+        // vello_cpu without them (it is fed no clip layers): the icon sheet has a few
         // viewport clips where content reaches past its icon's box.
         let (unclipped, dropped) = without_clips(&scene);
         if dropped > 0 {
-            eprintln!("{name}: tiny-skia and vello_cpu draw it without its {dropped} clips");
+            eprintln!("{name}: vello_cpu draws it without its {dropped} clips");
         }
         group.bench_function(BenchmarkId::from_parameter("tiny-skia"), |b| {
-            b.iter(|| render_tiny_skia(black_box(&unclipped), &options).unwrap())
+            b.iter(|| render_tiny_skia(black_box(&scene), &options).unwrap())
         });
         let mut resources = Resources::new();
         group.bench_function(BenchmarkId::from_parameter("vello_cpu"), |b| {

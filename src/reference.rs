@@ -10,10 +10,12 @@ use crate::pipeline::{canvas_size, device_outline, display_list, Command, Render
 use crate::scene::{BlendMode, Color, MaskKind, Paint, Scene, SpreadMethod};
 use crate::{ColorSpace, Image};
 use crate::{Error, Result};
+use clip_masks::ClipMasks;
 use glam::DVec2;
 use tiny_skia as sk;
 
 #[cfg(feature = "svg")]
+mod clip_masks;
 mod resvg_bounds;
 #[cfg(feature = "svg")]
 pub use resvg_bounds::{
@@ -165,6 +167,8 @@ struct Item {
     /// Whether tiny-skia clips it to the canvas: then it must be drawn untranslated to get
     /// the same pixels (see [`render_tiny_skia_with`]).
     clipped: bool,
+    /// Its clip path (an entry of the display list's clips), drawn as a canvas mask.
+    clip: Option<u32>,
 }
 
 /// A pixel rectangle `[x0, x1) × [y0, y1)`, empty when `x0 >= x1` or `y0 >= y1`.
@@ -213,6 +217,7 @@ impl PixelRect {
 fn item(
     shape: &crate::scene::Shape,
     transform: glam::DAffine2,
+    clip: Option<u32>,
     tolerance: f64,
     (w, h): (u32, u32),
     space: sk::ColorSpace,
@@ -253,6 +258,7 @@ fn item(
         paint,
         pixels,
         clipped,
+        clip,
     })
 }
 
@@ -297,15 +303,27 @@ fn skia_shader(paint: &Paint, transform: glam::DAffine2) -> Option<sk::Shader<'s
     }
 }
 
-/// Fill `item` into a pixmap whose top left corner is at `origin` on the canvas.
-fn fill(pixmap: &mut sk::Pixmap, item: &Item, origin: (u32, u32)) {
+/// Fill `item` into a pixmap whose top left corner is at `origin` on the canvas, through
+/// its clip's mask (a clipped item's pixmap covers the canvas: see [`layer_rects`]).
+fn fill(
+    pixmap: &mut sk::Pixmap,
+    item: &Item,
+    origin: (u32, u32),
+    masks: &mut ClipMasks,
+    limits: &Limits,
+) -> Result<()> {
     // An integer translation of f32 points at or right of (below) the origin is exact, so
     // tiny-skia sees the same fixed-point edges, shifted by whole pixels.
     let ts = match origin {
         (0, 0) => sk::Transform::identity(),
         (x, y) => sk::Transform::from_translate(-(x as f32), -(y as f32)),
     };
-    pixmap.fill_path(&item.path, &item.paint, item.rule, ts, None);
+    let mask = match item.clip {
+        Some(k) => Some(masks.mask(k, limits)?),
+        None => None,
+    };
+    pixmap.fill_path(&item.path, &item.paint, item.rule, ts, mask);
+    Ok(())
 }
 
 /// Render `scene` by filling our device-space outlines with tiny-skia, with the default
@@ -341,21 +359,21 @@ pub fn render_tiny_skia_with(
     let base_bytes = 4 * w as u64 * h as u64;
     check_bytes(base_bytes, limits, || format!("a {w} × {h} canvas"))?;
     let mut base = sk::Pixmap::new(w, h).ok_or_else(|| Error::Canvas(format!("{w} × {h}")))?;
-    let list = display_list(scene, scale);
-    if !list.clips.is_empty() {
-        return Err(Error::Method(
-            "tiny-skia: the reference draws no clip paths (use resvg)".into(),
-        ));
-    }
-    let list = list.commands;
+    let display = display_list(scene, scale);
+    let mut masks = ClipMasks::new(&display.clips, display.device, (w, h), base_bytes);
+    let list = &display.commands;
+    let tolerance = options.tolerance;
     let mut i = 0;
     while i < list.len() {
         match list[i] {
             Command::Draw {
-                shape, transform, ..
+                shape,
+                transform,
+                clip,
             } => {
-                if let Some(item) = item(shape, transform, options.tolerance, (w, h), space) {
-                    fill(&mut base, &item, (0, 0));
+                if let Some(item) = item(shape, transform, clip, tolerance, (w, h), space) {
+                    masks.others = base_bytes;
+                    fill(&mut base, &item, (0, 0), &mut masks, limits)?;
                 }
                 i += 1;
             }
@@ -366,12 +384,14 @@ pub fn render_tiny_skia_with(
                     .iter()
                     .map(|c| match *c {
                         Command::Draw {
-                            shape, transform, ..
-                        } => item(shape, transform, options.tolerance, (w, h), space),
+                            shape,
+                            transform,
+                            clip,
+                        } => item(shape, transform, clip, tolerance, (w, h), space),
                         _ => None,
                     })
                     .collect();
-                let layers = layer_rects(group, &items);
+                let layers = layer_rects(group, &items, (w, h));
                 let outlines: u64 = items
                     .iter()
                     .flatten()
@@ -382,7 +402,8 @@ pub fn render_tiny_skia_with(
                     let px = (peak - base_bytes - outlines) / 4;
                     format!("group layers of {px} pixels alive at once")
                 })?;
-                draw_group(group, &items, &layers, &mut base);
+                masks.others = peak;
+                draw_group(group, &items, &layers, &mut base, &mut masks, limits)?;
                 i = end + 1;
             }
             // Layers are balanced, every pop is consumed with its push; masks are inside
@@ -425,10 +446,12 @@ fn matching_pop(list: &[Command], start: usize) -> usize {
 }
 
 /// For each `PushLayer` of `group`, the canvas rectangle its layer covers (empty when
-/// nothing in it can show).
-fn layer_rects(group: &[Command], items: &[Option<Item>]) -> Vec<PixelRect> {
+/// nothing in it can show; the whole `canvas` when an item drawn straight into it has a
+/// clip path, whose mask covers the canvas).
+fn layer_rects(group: &[Command], items: &[Option<Item>], canvas: (u32, u32)) -> Vec<PixelRect> {
     // (content bounds, whether an item drawn straight into this layer is clipped, index)
     let mut open: Vec<(PixelRect, bool, usize)> = Vec::new();
+    let mut masked = vec![false; group.len()];
     let mut rects = vec![PixelRect::EMPTY; group.len()];
     for (i, c) in group.iter().enumerate() {
         match c {
@@ -440,6 +463,7 @@ fn layer_rects(group: &[Command], items: &[Option<Item>]) -> Vec<PixelRect> {
                 if let (Some(top), Some(item)) = (open.last_mut(), &items[i]) {
                     top.0 = top.0.union(item.pixels);
                     top.1 |= item.clipped && !item.pixels.is_empty();
+                    masked[top.2] |= item.clip.is_some() && !item.pixels.is_empty();
                 }
             }
             Command::PopLayer(..) => {
@@ -448,6 +472,12 @@ fn layer_rects(group: &[Command], items: &[Option<Item>]) -> Vec<PixelRect> {
                 };
                 rects[at] = match (bounds.is_empty(), clipped) {
                     (true, _) => PixelRect::EMPTY,
+                    _ if masked[at] => PixelRect {
+                        x0: 0,
+                        y0: 0,
+                        x1: canvas.0,
+                        y1: canvas.1,
+                    },
                     (false, true) => PixelRect {
                         x0: 0,
                         y0: 0,
@@ -519,7 +549,9 @@ fn draw_group(
     items: &[Option<Item>],
     layers: &[PixelRect],
     base: &mut sk::Pixmap,
-) {
+    masks: &mut ClipMasks,
+    limits: &Limits,
+) -> Result<()> {
     // The open layers with their origin on the canvas; `None` for a layer nothing shows in.
     let mut open: Vec<Option<(sk::Pixmap, (u32, u32))>> = Vec::new();
     for (i, c) in group.iter().enumerate() {
@@ -536,7 +568,7 @@ fn draw_group(
             }
             Command::Draw { .. } => {
                 if let (Some(Some((pixmap, origin))), Some(item)) = (open.last_mut(), &items[i]) {
-                    fill(pixmap, item, *origin);
+                    fill(pixmap, item, *origin, masks, limits)?;
                 }
             }
             Command::PushMask => {
@@ -592,6 +624,7 @@ fn draw_group(
             }
         }
     }
+    Ok(())
 }
 
 /// Render SVG text with resvg at the canvas size `options` gives for `scene`, with the

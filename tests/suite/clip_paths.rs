@@ -311,6 +311,48 @@ fn fixtures_agree_with_resvg_and_clips_matter() {
     }
 }
 
+/// The tiny-skia reference draws clip paths as masks, as resvg does: on the clip and
+/// viewport fixtures and on the marker fixture (whose marker viewports are clips) it agrees
+/// with resvg under the suite's tolerance; where the clips change the picture (all but the
+/// markers, whose viewports cut little), its render with the clips taken out does not.
+#[test]
+fn tiny_skia_reference_masks_clips_like_resvg() {
+    fn strip(g: &mut prefilter::Group) -> usize {
+        let mut n = usize::from(g.clip.take().is_some());
+        for node in &mut g.children {
+            if let prefilter::Node::Group(inner) = node {
+                n += strip(inner);
+            }
+        }
+        n
+    }
+    let options = RenderOptions::default();
+    for (name, clips_matter) in [
+        ("clip-paths.svg", true),
+        ("clip-conflation.svg", true),
+        ("viewports.svg", true),
+        ("markers.svg", false),
+    ] {
+        let text = std::fs::read_to_string(common::project_fixture(name)).unwrap();
+        let doc = prefilter::svg::parse(&text).unwrap();
+        let tiny = prefilter::reference::render_tiny_skia(&doc.scene, &options).unwrap();
+        let resvg = prefilter::reference::render_resvg(&text, &doc.scene, &options).unwrap();
+        let share = common::share_of_pixels_off(&tiny.data, &resvg.data, THRESHOLD);
+        eprintln!(
+            "{name}: tiny-skia {:.3}% of pixels off against resvg",
+            share * 100.0
+        );
+        assert!(share <= MAX_SHARE_OFF, "{name}: {:.3}%", share * 100.0);
+        let mut scene = doc.scene.clone();
+        assert!(strip(&mut scene.root) > 0, "{name} has clips");
+        if clips_matter {
+            let open = prefilter::reference::render_tiny_skia(&scene, &options).unwrap();
+            let share = common::share_of_pixels_off(&open.data, &resvg.data, THRESHOLD);
+            assert!(share > MAX_SHARE_OFF, "{name} without clips: only {share}");
+        }
+    }
+}
+
 /// References as resvg reads them: to no element, the element draws unclipped; to an
 /// element that is not a `clipPath`, it is not drawn; a reference closing a cycle is left
 /// out; `text` in a clip path is reported.

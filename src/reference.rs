@@ -378,7 +378,7 @@ pub fn render_tiny_skia_with(
                 i += 1;
             }
             Command::PushLayer => {
-                let end = matching_pop(&list, i);
+                let end = matching_pop(list, i);
                 let group = &list[i..=end];
                 let items: Vec<Option<Item>> = group
                     .iter()

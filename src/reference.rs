@@ -224,7 +224,8 @@ fn item(
         shader: skia_shader(&shape.paint, transform)?,
         ..sk::Paint::default()
     };
-    paint.anti_alias = true;
+    // An aliased item (`crispEdges`) takes tiny-skia's own aliased fill, as resvg's does.
+    paint.anti_alias = shape.antialias;
     paint.colorspace = space;
     let rule = match outline.rule {
         FillRule::NonZero => sk::FillRule::Winding,

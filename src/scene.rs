@@ -105,6 +105,12 @@ pub struct Shape {
     /// The element it came from (provenance only: the pipeline recognises primitives from
     /// the geometry, see [`crate::Primitive`]).
     pub kind: ElementKind,
+    /// Whether its edges are antialiased (the default). When `false` (SVG
+    /// `shape-rendering="crispEdges"` or `optimizeSpeed`), every pixel is either wholly
+    /// covered or not at all, by whether its centre `(x + ½, y + ½)` is inside under the fill
+    /// rule, in every method: the pipeline replaces its device outline by the pixel-centre
+    /// staircase (see [`crate::pipeline`]).
+    pub antialias: bool,
 }
 
 impl Shape {
@@ -116,6 +122,7 @@ impl Shape {
             style: Style::Fill(rule),
             paint: paint.into(),
             kind: ElementKind::Path,
+            antialias: true,
         }
     }
 

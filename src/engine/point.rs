@@ -29,6 +29,33 @@ impl CoverageEngine for PointEngine {
 
     fn fill(&mut self, region: &FillRegion<'_>, out: &mut Coverage) {
         out.clear();
+        self.centre_runs(region, |y, x0, x1| match x1 - x0 {
+            1 => out.cells.push(Cell {
+                x: x0,
+                y,
+                value: 1.0,
+            }),
+            _ => out.spans.push(Span {
+                x0,
+                x1,
+                y,
+                value: 1.0,
+            }),
+        });
+    }
+}
+
+impl PointEngine {
+    /// Every run of pixels `x0..x1` (non-empty, maximal) of row `y` whose centres are inside
+    /// `region` by its fill rule, rows in increasing order and runs left to right within a
+    /// row, given to `run(y, x0, x1)`. A centre on an edge belongs to the side right of it
+    /// (crossings are half-open, `[x_i, x_{i+1})`), and a vertex on a row's sample line counts
+    /// once (segments are half-open in y).
+    pub(crate) fn centre_runs(
+        &mut self,
+        region: &FillRegion<'_>,
+        mut run: impl FnMut(u32, u32, u32),
+    ) {
         let width = region.width as f64;
         let Some((lo, hi)) = region.y_range() else {
             return;
@@ -54,8 +81,10 @@ impl CoverageEngine for PointEngine {
             // Half-open in y so a vertex on the sample line counts once.
             self.sweep.crossings(y as f64 + 0.5, &mut self.crossings);
             // Parts right of the canvas were clipped away, so the winding after the last
-            // crossing holds up to the canvas edge.
+            // crossing holds up to the canvas edge. Runs that touch (the winding stays
+            // inside across a crossing) are joined.
             let mut winding = 0;
+            let mut open: Option<(u32, u32)> = None;
             for i in 0..self.crossings.len() {
                 winding += self.crossings[i].1;
                 if !region.rule.inside(winding) {
@@ -65,20 +94,20 @@ impl CoverageEngine for PointEngine {
                 // Pixel centres x + ½ in [x_i, x_{i+1}).
                 let x0 = (self.crossings[i].0 - 0.5).ceil().clamp(0.0, width) as u32;
                 let x1 = (next - 0.5).ceil().clamp(0.0, width) as u32;
-                match x1.saturating_sub(x0) {
-                    0 => {}
-                    1 => out.cells.push(Cell {
-                        x: x0,
-                        y,
-                        value: 1.0,
-                    }),
-                    _ => out.spans.push(Span {
-                        x0,
-                        x1,
-                        y,
-                        value: 1.0,
-                    }),
+                if x1 <= x0 {
+                    continue;
                 }
+                open = match open {
+                    Some((a, b)) if b == x0 => Some((a, x1)),
+                    Some((a, b)) => {
+                        run(y, a, b);
+                        Some((x0, x1))
+                    }
+                    None => Some((x0, x1)),
+                };
+            }
+            if let Some((a, b)) = open {
+                run(y, a, b);
             }
         }
     }

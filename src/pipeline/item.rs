@@ -2,12 +2,13 @@
 //! (a large item drawn in parallel) its clipped segments filed by band.
 
 use super::display_list::outline;
+use super::staircase::staircase;
 use super::RenderOptions;
 use crate::budget::Budget;
 use crate::clip::{ClipScratch, Clips};
 use crate::coverage::Coverage;
 use crate::edges::Edges;
-use crate::engine::{CoverageEngine, FillRegion, PrimitiveRegion};
+use crate::engine::{CoverageEngine, FillRegion, PointEngine, PrimitiveRegion};
 use crate::geometry::{flatten, FillRule, Line, Primitive};
 use crate::scene::Shape;
 use crate::shading::Shading;
@@ -57,6 +58,8 @@ impl Bands {
 /// in its cache.
 pub(crate) struct Scratch {
     pub engine: Box<dyn CoverageEngine>,
+    /// The engine of aliased items (see [`super::staircase`]).
+    point: PointEngine,
     edges: Edges,
     pub coverage: Coverage,
     /// Scratch of clipped items.
@@ -71,6 +74,7 @@ impl Scratch {
         engine.set_budget(budget.clone());
         Scratch {
             engine,
+            point: PointEngine::default(),
             edges: Edges::with_budget(width, height, budget.clone()),
             coverage: Coverage::default(),
             clip: ClipScratch::new(budget.clone()),
@@ -150,6 +154,12 @@ impl Prepared {
     /// With a clip (the render's clips and the index of the item's), the item takes the
     /// general route and is covered at once, then intersected with the clip's coverage
     /// ([`Clips::clip_item`]).
+    ///
+    /// An aliased item ([`Shape::antialias`] `false`) takes the general route with its
+    /// outline replaced by the pixel-centre staircase ([`staircase`]), covered at once by
+    /// the point engine whatever the render's engine: 0/1 per pixel even for filters that
+    /// reach past the pixel, and for the box-filter engines the very value they would give
+    /// the staircase. A clip still cuts the staircase exactly.
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
@@ -169,7 +179,7 @@ impl Prepared {
         let engine = &mut *scratch.engine;
         let (width, height) = (scratch.edges.width(), scratch.edges.height());
         if let Some(primitive) = Primitive::recognise(&shape.path, &shape.style, transform)
-            .filter(|p| clip.is_none() && engine.claims(p.kind()))
+            .filter(|p| clip.is_none() && shape.antialias && engine.claims(p.kind()))
         {
             let (lo, hi) = primitive_y_range(&primitive);
             self.bands = bands.reached(lo, hi);
@@ -190,13 +200,24 @@ impl Prepared {
             self.clear();
             return Err(refusal);
         }
+        let engine: &mut dyn CoverageEngine = match shape.antialias {
+            true => engine,
+            false => {
+                if let Err(refusal) = staircase(edges, outline.rule, budget) {
+                    self.clear();
+                    return Err(refusal);
+                }
+                &mut scratch.point
+            }
+        };
         self.rule = outline.rule;
         let Some(extent) = edges.y_range() else {
             self.clear();
             return Ok(());
         };
         self.bands = bands.reached(extent.0, extent.1);
-        if clip.is_none() && file_large && Prepared::files(self.bands.len(), edges.lines().len()) {
+        let files = clip.is_none() && file_large && shape.antialias;
+        if files && Prepared::files(self.bands.len(), edges.lines().len()) {
             return self.file_by_band(edges.lines(), extent, bands, budget);
         }
         let rows = bands.rows_of_all(&self.bands);

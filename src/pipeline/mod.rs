@@ -15,10 +15,12 @@ use bands::render_bands;
 mod bands;
 mod display_list;
 mod item;
+mod staircase;
 pub(crate) use display_list::canvas_in_user_space;
 pub use display_list::{
     device_outline, display_list, outline, ClipEntry, Command, DisplayList, Outline,
 };
+pub(crate) use staircase::staircase;
 
 /// The largest canvas accepted, in pixels (8192 × 8192). Checked before anything is
 /// allocated; one f32 RGBA layer of this size takes 1 GiB.

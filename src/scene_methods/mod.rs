@@ -26,7 +26,9 @@ use crate::composite::Image;
 use crate::edges::Edges;
 use crate::engine::Filter;
 use crate::geometry::{flatten, FillRule, Line};
-use crate::pipeline::{canvas_size, device_outline, display_list, Command, RenderOptions};
+use crate::pipeline::{
+    canvas_size, device_outline, display_list, staircase, Command, RenderOptions,
+};
 use crate::scene::{BlendMode, MaskKind, Scene};
 use crate::shading::Shading;
 use crate::{ColorSpace, Error, Result};
@@ -92,7 +94,9 @@ struct Prepared {
     clips: ClipLeaves,
 }
 
-/// Outline, flatten and clip every item (in parallel), charging the segments to `budget`;
+/// Outline, flatten and clip every item (in parallel), an aliased one replaced by its
+/// pixel-centre staircase ([`staircase`]: 0/1 in every pixel for these box-filter
+/// methods), charging the segments to `budget`;
 /// each item's segments kept in path order (the exact engine joins consecutive pieces of one
 /// chain into one visit of a pixel, which spares it the resolve there; the sample sweeps
 /// take them in any order).
@@ -140,6 +144,9 @@ fn prepare(
                 flatten(&outline.path, options.tolerance, edges);
                 if let Some(refusal) = edges.take_refusal() {
                     return Err(refusal);
+                }
+                if !shape.antialias {
+                    staircase(edges, outline.rule, budget)?;
                 }
                 budget.charge(
                     "the segments of the scene",

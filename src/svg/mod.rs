@@ -5,8 +5,8 @@
 //! Groups become scene [`Group`]s only when they have an opacity below 1; otherwise their
 //! shapes go straight into the parent, each with its full user-space → canvas transform.
 //! Elements and features this reader does not draw are skipped and named once each in
-//! [`Document::unsupported`], as are those it draws otherwise than SVG says (aliased
-//! edges), so that no document renders wrong without a warning. Clip paths and the clips
+//! [`Document::unsupported`], as are those it draws otherwise than SVG says, so that no
+//! document renders wrong without a warning. Clip paths and the clips
 //! of nested viewports are read in [`clip`].
 
 mod clip;
@@ -47,8 +47,8 @@ pub(crate) const MAX_USE_ELEMENTS: usize = 1_000_000;
 pub struct Document {
     /// What to draw.
     pub scene: Scene,
-    /// Element and feature kinds that were skipped or are drawn otherwise than SVG says
-    /// (such as `crispEdges`, drawn antialiased), each named once.
+    /// Element and feature kinds that were skipped or are drawn otherwise than SVG says,
+    /// each named once.
     pub unsupported: Vec<String>,
 }
 

@@ -173,9 +173,6 @@ pub(crate) fn items(
     if transform.matrix2.determinant() == 0.0 || !s.visible {
         return Ok(Vec::new());
     }
-    if s.aliased {
-        report("shape-rendering crispEdges or optimizeSpeed (drawn antialiased)");
-    }
     // Bounding-box units take the fill's box, for a stroke too (SVG 1.1 §7.11).
     let bbox = || {
         let (lo, hi) = super::clip::curve_bounds(&path, DAffine2::IDENTITY);
@@ -204,6 +201,7 @@ pub(crate) fn items(
             style: Style::Fill(s.fill_rule),
             paint,
             kind,
+            antialias: !s.aliased,
         });
     }
     if let Some(mut paint) = stroke {
@@ -239,6 +237,7 @@ pub(crate) fn items(
             style: Style::Stroke(stroke),
             paint,
             kind,
+            antialias: !s.aliased,
         });
     }
     if s.stroke_first {

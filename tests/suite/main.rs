@@ -12,6 +12,7 @@ mod closed_forms;
 mod compositing;
 mod cone;
 mod contract;
+mod crisp_edges;
 mod dense_pixel;
 mod determinism;
 mod exact_reference;

@@ -47,6 +47,7 @@ fn render(
         style: Style::Fill(rule),
         paint: Color::BLACK.into(),
         kind: ElementKind::Path,
+        antialias: true,
     });
     let img = prefilter::render(&scene, &Method::exact(), &RenderOptions::default())
         .map_err(|e| TestCaseError::fail(format!("render: {e}")))?;

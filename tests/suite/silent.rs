@@ -335,6 +335,7 @@ const MUST_MATCH: &[&str] = &[
     "odd dash count and negative offset",
     "inherit and style precedence",
     "invalid shapes draw nothing",
+    "shape-rendering crispEdges",
     "use x y and opacity",
     "use of svg with width and height",
     "nested svg preserveAspectRatio slice",

@@ -8,7 +8,6 @@
 #![cfg(feature = "svg")]
 
 use crate::common;
-use crate::support::run;
 
 use prefilter::pipeline::render_with_engine;
 use prefilter::svg::Document;
@@ -73,33 +72,6 @@ fn svg(body: &str) -> String {
     format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="200" height="200">{body}</svg>"#
     )
-}
-
-/// The CLI's stderr for `text`, after checking it rendered (exit 0).
-fn cli_stderr(test: &str, text: &str) -> String {
-    let dir = run::scratch("svg_real", test);
-    let input = dir.join("in.svg");
-    std::fs::write(&input, text).unwrap();
-    let out = run::render(&input, &dir.join("out.png"), &[]);
-    assert_eq!(out.status, Some(0), "{test}: {}", out.stderr);
-    out.stderr
-}
-
-/// `kind` is among the library's unsupported kinds for `text`, and the CLI prints it in
-/// its one warning line.
-fn warns(test: &str, text: &str, kind: &str) {
-    let (doc, _) = ours(text);
-    assert!(
-        doc.unsupported.iter().any(|k| k.contains(kind)),
-        "{test}: {kind} not reported, got {:?}",
-        doc.unsupported
-    );
-    let stderr = cli_stderr(test, text);
-    let line = stderr
-        .lines()
-        .find(|l| l.starts_with("warning:"))
-        .unwrap_or_else(|| panic!("{test}: no warning printed: {stderr}"));
-    assert!(line.contains(kind), "{test}: {line}");
 }
 
 /// Nothing reported for `text`.
@@ -229,10 +201,10 @@ fn blend_modes_and_isolation_in_css_make_layers() {
 }
 
 #[test]
-fn crisp_edges_warn() {
+fn crisp_edges_are_drawn_and_silent() {
     let text =
         svg(r#"<g shape-rendering="crispEdges"><rect x="10.5" width="50" height="50"/></g>"#);
-    warns("crisp", &text, "crispEdges");
+    silent("crisp", &text);
     silent(
         "precise",
         &svg(r#"<rect shape-rendering="geometricPrecision" width="50" height="50"/>"#),

@@ -158,6 +158,7 @@ impl Case {
             style: self.style.clone(),
             paint: Color::BLACK.into(),
             kind: self.kind,
+            antialias: true,
         }
     }
 

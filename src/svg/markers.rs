@@ -277,7 +277,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         out: &mut Vec<Node>,
     ) -> Result<()> {
         let s = &ctx.style;
-        let mut style = self.marker_style(marker, &ctx.units)?;
+        let mut style = self.defined_style(marker, &ctx.units)?;
         let Some(view) = View::of(marker, &ctx.units, !style.overflow_visible)? else {
             return Ok(());
         };
@@ -335,17 +335,18 @@ impl<'a, 'i> Reader<'a, 'i> {
         Ok(())
     }
 
-    /// The style `marker`'s content inherits: the marker's own, computed down its ancestors
-    /// from the root (properties inherit from where the marker is, not from the shape that
-    /// references it), with `units`. Cached per marker.
-    fn marker_style(&mut self, marker: XNode<'a, 'i>, units: &Units) -> Result<Computed> {
-        if let Some(s) = self.marker_styles.get(&marker.id()) {
+    /// The style the content of `node` inherits, for an element drawn where it is referenced
+    /// (a marker, a mask): its own, computed down its ancestors from the root (properties
+    /// inherit from where the element is, not from the element that references it), with
+    /// `units`. Cached per element.
+    pub(super) fn defined_style(&mut self, node: XNode<'a, 'i>, units: &Units) -> Result<Computed> {
+        if let Some(s) = self.defined_styles.get(&node.id()) {
             return Ok(s.clone());
         }
-        let chain: Vec<XNode> = marker.ancestors().filter(|n| n.is_element()).collect();
+        let chain: Vec<XNode> = node.ancestors().filter(|n| n.is_element()).collect();
         let _chain = self
             .budget
-            .hold("a marker's ancestors", bytes_of::<XNode>(chain.len()))?;
+            .hold("an element's ancestors", bytes_of::<XNode>(chain.len()))?;
         let mut ctx = Ctx {
             transform: DAffine2::IDENTITY,
             units: *units,
@@ -354,8 +355,8 @@ impl<'a, 'i> Reader<'a, 'i> {
         for n in chain.iter().rev() {
             ctx.style = self.style(*n, &ctx, units)?;
         }
-        self.budget.charge("the marker style table", 512)?;
-        self.marker_styles.insert(marker.id(), ctx.style.clone());
+        self.budget.charge("the table of defined styles", 512)?;
+        self.defined_styles.insert(node.id(), ctx.style.clone());
         Ok(ctx.style)
     }
 }

@@ -4,11 +4,11 @@
 //! −10%, −10%, 120%, 120% of the masked element's bounding box) becomes an alpha mask on the
 //! content holding one opaque rectangle, and a `mask` on the mask element masks that
 //! rectangle in turn (resvg's order). The content is laid out in `maskContentUnits`: the
-//! masked element's user space, or its bounding box. Its properties inherit from the
-//! document's initial values rather than from the mask element's ancestors.
+//! masked element's user space, or its bounding box. Its properties inherit from the mask
+//! element's ancestors, not from the element it masks (SVG 1.1 §14.4; resvg alike).
 
 use super::clip::bounds;
-use super::style::{self, Computed};
+use super::style;
 use super::tree::{Ctx, Frame, Reader};
 use super::units::{Axis, Length, Units};
 use crate::geometry::{FillRule, Path};
@@ -67,12 +67,8 @@ impl Reader<'_, '_> {
                 "masks nested more than {MAX_MASK_DEPTH} deep"
             )));
         }
-        let initial = Ctx {
-            transform: ctx.transform,
-            units: ctx.units,
-            style: Computed::default(),
-        };
-        let own = self.style(node, &initial, &ctx.units)?;
+        // The content inherits from the mask's ancestors, as resvg's does.
+        let own = self.defined_style(node, &ctx.units)?;
         let box_units = |attr: &str, default: &str| {
             node.attribute(attr).unwrap_or(default).trim() == "objectBoundingBox"
         };

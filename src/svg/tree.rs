@@ -97,8 +97,8 @@ pub(super) struct Reader<'a, 'i> {
     /// A marker's content is being built: it draws no markers itself, and its geometry is
     /// cached as inside `use`.
     pub in_marker: bool,
-    /// The style each marker's content inherits (see `markers`).
-    pub marker_styles: HashMap<NodeId, Computed>,
+    /// The style the content of each marker and mask inherits (see `defined_style`).
+    pub defined_styles: HashMap<NodeId, Computed>,
 }
 
 /// Bytes one scene item takes, with the slack of the vector it is pushed to.
@@ -127,7 +127,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             clip_shapes: 0,
             patterns: Patterns::new(budget)?,
             in_marker: false,
-            marker_styles: HashMap::new(),
+            defined_styles: HashMap::new(),
         };
         for n in doc.descendants().filter(|n| n.is_element()) {
             if let Some(id) = n.attribute("id") {

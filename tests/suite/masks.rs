@@ -78,3 +78,34 @@ fn mask_cycles_and_deep_nesting_are_bounded() {
     let err = prefilter::svg::parse(&chain).unwrap_err().to_string();
     assert!(err.contains("masks nested"), "{err}");
 }
+
+/// Mask content inherits from the mask element's ancestors, not from the element it masks
+/// nor from the initial values: `svg-fixtures/mask-style.svg` puts the content's fill,
+/// stroke, `color` and `fill-opacity` on the mask's ancestors, and the opposite on the
+/// masked elements' group. With the initial style the content would be black (luminance
+/// 0) and hide both shapes.
+#[test]
+fn mask_content_inherits_from_the_mask_ancestors() {
+    let text = std::fs::read_to_string(common::project_fixture("mask-style.svg")).unwrap();
+    let scene = parse(&text);
+    common::assert_like_the_references(&scene, &text);
+    let image = render(&scene, "exact");
+    // The circle's fill is white (from `defs`): the navy rectangle is kept whole there.
+    let navy = [0.0, 0.0, 128.0 / 255.0, 1.0];
+    let centre = image.pixel(50, 50);
+    assert!(
+        (0..4).all(|c| (centre[c] - navy[c]).abs() < 1e-5),
+        "{centre:?}"
+    );
+    // Its stroke is grey #808080, 12 wide (from `defs`): the navy at its luminance, over
+    // the background.
+    let grey = 128.0 / 255.0;
+    let ring = image.pixel(87, 50);
+    let want = grey * 128.0 / 255.0 + (1.0 - grey) * 238.0 / 255.0;
+    assert!((ring[2] - want).abs() < 1e-3, "{ring:?} vs {want}");
+    // `currentColor` is white and `fill-opacity` ½ (from the mask's group): half the dark
+    // red over the background.
+    let square = image.pixel(155, 50);
+    let want = 0.5 * 139.0 / 255.0 + 0.5 * 238.0 / 255.0;
+    assert!((square[0] - want).abs() < 1e-3, "{square:?} vs {want}");
+}

@@ -108,8 +108,10 @@ pub struct Shape {
     /// Whether its edges are antialiased (the default). When `false` (SVG
     /// `shape-rendering="crispEdges"` or `optimizeSpeed`), every pixel is either wholly
     /// covered or not at all, by whether its centre `(x + ½, y + ½)` is inside under the fill
-    /// rule, in every method: the pipeline replaces its device outline by the pixel-centre
-    /// staircase (see [`crate::pipeline`]).
+    /// rule: the pipeline replaces its device outline by that pixel-centre staircase, which
+    /// every coverage engine (the cone included) and every box-filter scene method draws as
+    /// 0/1. `fxaa` and `ssaa` with a filter wider than the pixel smooth its edges as they
+    /// do all others.
     pub antialias: bool,
 }
 

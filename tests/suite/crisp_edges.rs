@@ -291,3 +291,50 @@ fn clips_and_opacity_apply_to_aliased_shapes() {
     });
     assert!(grey.count() >= 2);
 }
+
+/// The pixel runs of an aliased item are bounded by its segments' crossings of the pixel
+/// rows and charged before they are made: a zig-zag of 8,000 segments each crossing all
+/// 2,000 rows may have 1.6·10⁷ runs (192 MB), refused under a budget that holds the canvas
+/// (64 MB of f32 RGBA) and the segments but not them, in every method; with room for them
+/// it renders.
+#[test]
+fn aliased_runs_are_charged_to_the_budget() {
+    let mut zigzag = prefilter::Path::new();
+    zigzag.move_to(0.0, -1.0);
+    for i in 0..8000 {
+        let y = if i % 2 == 0 { 2001.0 } else { -1.0 };
+        zigzag.line_to(0.7 + 0.25 * i as f64, y);
+    }
+    zigzag.close();
+    let mut scene = Scene::new(2000.0, 2000.0);
+    scene.push(prefilter::Shape {
+        antialias: false,
+        ..prefilter::Shape::fill(
+            zigzag,
+            prefilter::FillRule::EvenOdd,
+            prefilter::Color::BLACK,
+        )
+    });
+    let budget = |mb: u64| RenderOptions {
+        max_memory: mb << 20,
+        ..RenderOptions::default()
+    };
+    for spec in ["exact", "cone", "exact-scene", "abuffer:16:rgss"] {
+        let method: prefilter::Method = spec.parse().unwrap();
+        match prefilter::render(&scene, &method, &budget(150)) {
+            Err(prefilter::Error::Budget(m)) => assert!(m.contains("pixel runs"), "{spec}: {m}"),
+            other => panic!(
+                "{spec}: expected a budget error, got {:?}",
+                other.map(|_| ())
+            ),
+        }
+        let image = prefilter::render(&scene, &method, &budget(600))
+            .unwrap_or_else(|e| panic!("{spec}: {e}"));
+        let grey = image
+            .data
+            .iter()
+            .filter(|p| p[3] > 0.0 && p[3] < 1.0)
+            .count();
+        assert_eq!(grey, 0, "{spec}");
+    }
+}

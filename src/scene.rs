@@ -105,6 +105,14 @@ pub struct Shape {
     /// The element it came from (provenance only: the pipeline recognises primitives from
     /// the geometry, see [`crate::Primitive`]).
     pub kind: ElementKind,
+    /// Whether its edges are antialiased (the default). When `false` (SVG
+    /// `shape-rendering="crispEdges"` or `optimizeSpeed`), every pixel is either wholly
+    /// covered or not at all, by whether its centre `(x + ½, y + ½)` is inside under the fill
+    /// rule: the pipeline replaces its device outline by that pixel-centre staircase, which
+    /// every coverage engine (the cone included) and every box-filter scene method draws as
+    /// 0/1. `fxaa` and `ssaa` with a filter wider than the pixel smooth its edges as they
+    /// do all others.
+    pub antialias: bool,
 }
 
 impl Shape {
@@ -116,6 +124,7 @@ impl Shape {
             style: Style::Fill(rule),
             paint: paint.into(),
             kind: ElementKind::Path,
+            antialias: true,
         }
     }
 

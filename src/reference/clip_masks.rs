@@ -49,19 +49,26 @@ impl<'a> ClipMasks<'a> {
     pub fn mask(&mut self, k: u32, limits: &Limits) -> Result<&sk::Mask> {
         let k = k as usize;
         if self.masks[k].is_none() {
-            let mut mask = self.region(self.entries[k].path, limits)?;
+            // The outer entry first, so that no mask of this one is alive meanwhile.
             if let Some(outer) = self.entries[k].outer {
-                let outer = self.mask(outer, limits)?;
-                multiply(&mut mask, outer);
+                self.mask(outer, limits)?;
+            }
+            let mut mask = self.region(self.entries[k].path, limits, 0)?;
+            if let Some(outer) = self.entries[k].outer {
+                multiply(
+                    &mut mask,
+                    self.masks[outer as usize].as_ref().expect("made above"),
+                );
             }
             self.masks[k] = Some(mask);
         }
         Ok(self.masks[k].as_ref().expect("made above"))
     }
 
-    /// The mask of `clip`'s region (see the module documentation).
-    fn region(&self, clip: &ClipPath, limits: &Limits) -> Result<sk::Mask> {
-        let mut region = self.blank(limits, 1)?;
+    /// The mask of `clip`'s region (see the module documentation), with `alive` masks of
+    /// the regions it is part of still being made.
+    fn region(&self, clip: &ClipPath, limits: &Limits, alive: u64) -> Result<sk::Mask> {
+        let mut region = self.blank(limits, alive + 1)?;
         for shape in &clip.shapes {
             let transform = self.device * shape.transform;
             let (w, h) = self.size;
@@ -76,21 +83,21 @@ impl<'a> ClipMasks<'a> {
             match &shape.clip {
                 None => region.fill_path(&path, rule, true, sk::Transform::identity()),
                 Some(own) => {
-                    let mut piece = self.blank(limits, 2)?;
+                    let mut piece = self.blank(limits, alive + 2)?;
                     piece.fill_path(&path, rule, true, sk::Transform::identity());
-                    multiply(&mut piece, &self.region(own, limits)?);
+                    multiply(&mut piece, &self.region(own, limits, alive + 2)?);
                     over(&mut region, &piece);
                 }
             }
         }
         if let Some(own) = &clip.clip {
-            multiply(&mut region, &self.region(own, limits)?);
+            multiply(&mut region, &self.region(own, limits, alive + 1)?);
         }
         Ok(region)
     }
 
     /// An empty mask, checked first against `limits` with `more` masks alive besides the
-    /// ones kept.
+    /// ones kept (this one included).
     fn blank(&self, limits: &Limits, more: u64) -> Result<sk::Mask> {
         let (w, h) = self.size;
         let kept = self.masks.iter().flatten().count() as u64;

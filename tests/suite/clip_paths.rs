@@ -353,6 +353,42 @@ fn tiny_skia_reference_masks_clips_like_resvg() {
     }
 }
 
+/// The tiny-skia reference's clip masks count against its memory limit before each is made,
+/// nested regions included: a chain of 12 nested clip paths on a 512² canvas (1 MiB of
+/// canvas, 256 KiB a mask) needs at least 13 masks alive at once, so a limit of the canvas
+/// and 8 masks refuses it with an error naming the clip masks, and one of 64 masks draws it
+/// (a disc of radius 100 clipped by discs that all hold it: its area, as the mask product
+/// of full coverage, is the disc's within tiny-skia's edge rounding).
+#[test]
+fn tiny_skia_clip_masks_are_counted_against_the_limit() {
+    let disc = |r: f64| ClipShape::new(Path::circle(256.0, 256.0, r), FillRule::NonZero);
+    let mut clip = ClipPath {
+        shapes: vec![disc(200.0)],
+        clip: None,
+    };
+    for i in 0..12 {
+        clip = ClipPath {
+            shapes: vec![disc(210.0 + i as f64)],
+            clip: Some(Arc::new(clip)),
+        };
+    }
+    let scene = clipped(512.0, 512.0, Path::circle(256.0, 256.0, 100.0), clip);
+    let options = RenderOptions::default();
+    let limits = |masks: u64| prefilter::reference::Limits {
+        max_bytes: 4 * 512 * 512 + masks * 512 * 512,
+    };
+    let refused = prefilter::reference::render_tiny_skia_with(&scene, &options, &limits(8));
+    match refused {
+        Err(e) => assert!(e.to_string().contains("clip masks"), "{e}"),
+        Ok(_) => panic!("13 masks drawn under a limit of 8"),
+    }
+    let image = prefilter::reference::render_tiny_skia_with(&scene, &options, &limits(64))
+        .expect("drawn within 64 masks");
+    let area: f64 = alpha(&image).iter().sum();
+    let want = std::f64::consts::PI * 100.0 * 100.0;
+    assert!((area - want).abs() < 1e-3 * want, "{area} against {want}");
+}
+
 /// References as resvg reads them: to no element, the element draws unclipped; to an
 /// element that is not a `clipPath`, it is not drawn; a reference closing a cycle is left
 /// out; `text` in a clip path is reported.

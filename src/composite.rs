@@ -178,7 +178,7 @@ impl<'a> Compositor<'a> {
     }
 
     /// Composite the top layer onto the one below with `opacity` and `mode` (see
-    /// [`blend`]), and clear it.
+    /// `blend`), and clear it.
     pub fn pop_layer(&mut self, opacity: f32, mode: BlendMode) -> Result<()> {
         assert!(self.depth > 0, "pop_layer without push_layer");
         let depth = self.depth;
@@ -215,7 +215,7 @@ impl<'a> Compositor<'a> {
     }
 
     /// Multiply the layer below the top one by the top layer's mask values (see
-    /// [`mask_value`]), zero wherever the top layer is empty, and drop the top layer: the
+    /// `mask_value`), zero wherever the top layer is empty, and drop the top layer: the
     /// top layer holds a mask's content, the one below the masked group.
     pub fn pop_mask(&mut self, kind: MaskKind) -> Result<()> {
         assert!(self.depth > 1, "pop_mask without a group and a mask layer");

@@ -56,9 +56,9 @@ pub use coverage::{Cell, Coverage, Span};
 pub use engine::{ConeEngine, CoverageEngine, ExactEngine};
 pub use error::{Error, Result};
 pub use geometry::{
-    circle_of, flatten, rect_of, stroke_outline, ActiveSegments, FillRule, Line, LineCap, LineJoin,
-    LineSink, Path, PathEl, Primitive, PrimitiveKind, Segment, StrokeStyle, Style,
-    DEFAULT_TOLERANCE,
+    circle_of, flatten, flatten_transformed, rect_of, stroke_outline, ActiveSegments, FillRule,
+    Line, LineCap, LineJoin, LineSink, Path, PathEl, Primitive, PrimitiveKind, Segment,
+    StrokeStyle, Style, DEFAULT_TOLERANCE,
 };
 pub use methods::{render, render_document, Method};
 pub use pipeline::{RenderOptions, MAX_CANVAS_PIXELS};

@@ -95,7 +95,7 @@ impl Segment {
         }
     }
 
-    /// `x` at height `y` (see [`x_at`]), computed from the top end.
+    /// `x` at height `y` (see `x_at`), computed from the top end.
     #[inline]
     pub fn x_at(&self, y: f64) -> f64 {
         x_at(self.top, self.bottom, y)

@@ -14,9 +14,9 @@ use kurbo::{BezPath, Cap, Join, ParamCurveArclen, PathEl as K, Point, Stroke, St
 /// `tolerance` in that space. A stroke of zero or negative width has an empty outline.
 /// `visible` (`(min, max)` in the same space), when given, is the only region the outline
 /// will be looked at in: dashes are then made only where they can reach it (see
-/// [`super::dash`]), which keeps the work bounded for paths that run far off it; a long
+/// `dash`), which keeps the work bounded for paths that run far off it; a long
 /// pattern is used only as far as each run reaches it, and neighbouring dashes whose caps
-/// close the gap between them ([`closing_gap`]) are made as one dash.
+/// close the gap between them (`closing_gap`) are made as one dash.
 pub fn stroke_outline(
     path: &Path,
     style: &StrokeStyle,

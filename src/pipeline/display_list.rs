@@ -156,7 +156,7 @@ pub struct Outline<'a> {
 }
 
 impl Outline<'_> {
-    /// Append the outline's lines in device pixels to `out` (see [`flatten_transformed`]).
+    /// Append the outline's lines in device pixels to `out` (see [`crate::flatten_transformed`]).
     pub fn flatten_into(&self, tolerance: f64, out: &mut impl LineSink) {
         flatten_transformed(&self.path, &self.transform, tolerance, out);
     }

@@ -7,7 +7,7 @@
 //! Elements and features this reader does not draw are skipped and named once each in
 //! [`Document::unsupported`], as are those it draws otherwise than SVG says, so that no
 //! document renders wrong without a warning. Clip paths and the clips
-//! of nested viewports are read in [`clip`].
+//! of nested viewports are read in `clip`.
 
 mod clip;
 mod css;

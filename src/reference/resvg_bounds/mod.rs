@@ -75,7 +75,7 @@ pub const MAX_NESTED_SVG_DEPTH: usize = 8;
 /// uses for its own node limit).
 pub const MAX_EXPANDED_ELEMENTS: u64 = 1_000_000;
 
-/// Attribute bytes that count as one more element in [`check_expansion`].
+/// Attribute bytes that count as one more element in `check_expansion`.
 pub const ATTRIBUTE_BYTES_PER_ELEMENT: u64 = 128;
 
 /// How deep elements and the references between them may nest once expanded: usvg and
@@ -86,7 +86,7 @@ pub const MAX_EXPANSION_DEPTH: usize = 1024;
 /// inside the document's recursion, so the stack holds both.
 pub const MAX_EMBEDDED_EXPANSION_DEPTH: usize = MAX_EXPANSION_DEPTH / MAX_NESTED_SVG_DEPTH;
 
-/// References [`check_expansion`] follows at most: elements times style sheet references.
+/// References `check_expansion` follows at most: elements times style sheet references.
 pub const MAX_EXPANSION_EDGES: u64 = 1 << 24;
 
 /// How many masks may apply inside one another (a mask on a mask, or on content inside one).

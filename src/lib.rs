@@ -66,7 +66,7 @@ pub use pipeline::{RenderOptions, MAX_CANVAS_PIXELS};
 pub use pixmap::{FillExact, Unsupported};
 pub use scene::{
     BlendMode, ClipPath, ClipShape, Color, ElementKind, Gradient, GradientStop, Group,
-    Interpolation, LinearGradient, Mask, MaskKind, Node, Paint, RadialGradient, Scene, Shape,
-    SpreadMethod,
+    ImageFilter, ImagePaint, Interpolation, LinearGradient, Mask, MaskKind, Node, Paint,
+    RadialGradient, Scene, Shape, SpreadMethod, Texels,
 };
 pub use scene_methods::{fxaa, FXAA_PRESET};

@@ -293,7 +293,7 @@ fn skia_shader(paint: &Paint, transform: glam::DAffine2) -> Option<sk::Shader<'s
         Paint::RadialGradient(r) => {
             sk::RadialGradient::new(pt(r.f), r.fr as f32, pt(r.c), r.r as f32, stops, spread, ts)
         }
-        Paint::Solid(_) => None,
+        Paint::Solid(_) | Paint::Image(_) => None,
     }
 }
 
@@ -348,6 +348,12 @@ pub fn render_tiny_skia_with(
         ));
     }
     let list = list.commands;
+    let image = |c: &Command| matches!(c, Command::Draw { shape, .. } if matches!(shape.paint, Paint::Image(_)));
+    if list.iter().any(image) {
+        return Err(Error::Method(
+            "tiny-skia: the reference draws no images (use resvg)".into(),
+        ));
+    }
     let mut i = 0;
     while i < list.len() {
         match list[i] {

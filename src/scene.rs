@@ -9,7 +9,8 @@ use crate::geometry::Path;
 pub use crate::geometry::{FillRule, LineCap, LineJoin, StrokeStyle, Style};
 use glam::DAffine2;
 pub use paint::{
-    Gradient, GradientStop, Interpolation, LinearGradient, Paint, RadialGradient, SpreadMethod,
+    Gradient, GradientStop, ImageFilter, ImagePaint, Interpolation, LinearGradient, Paint,
+    RadialGradient, SpreadMethod, Texels,
 };
 use std::sync::Arc;
 

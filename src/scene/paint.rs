@@ -1,4 +1,4 @@
-//! What a draw item is painted with: a solid colour or a gradient.
+//! What a draw item is painted with: a solid colour, a gradient or an image.
 //!
 //! Gradients are defined in a gradient space of their own, which [`Gradient::transform`]
 //! maps to the item's user space (an SVG reader folds `gradientUnits="objectBoundingBox"`
@@ -7,13 +7,16 @@
 //! differ only in their transform.
 //!
 //! The renderers give each pixel the average of the gradient over the pixel's square (its
-//! box-filtered value, see `crate::shading`), not a sample at its centre.
+//! box-filtered value, see `crate::shading`), not a sample at its centre. An image's texels
+//! are decoded once into tables ([`Texels`]) that every paint showing the image shares.
 
 use super::Color;
+use crate::composite::ColorSpace;
+use crate::shading::{TexelTable, MAX_IMAGE_SIDE};
 use glam::{DAffine2, DVec2};
 use std::sync::Arc;
 
-/// A paint: a solid colour or a gradient, with straight (not premultiplied) alpha.
+/// A paint: a solid colour, a gradient or an image, with straight (not premultiplied) alpha.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Paint {
     /// One colour everywhere.
@@ -22,6 +25,8 @@ pub enum Paint {
     LinearGradient(Arc<LinearGradient>),
     /// A radial (two-point conical) gradient.
     RadialGradient(Arc<RadialGradient>),
+    /// An image (transparent outside its region).
+    Image(Arc<ImagePaint>),
 }
 
 impl From<Color> for Paint {
@@ -42,7 +47,7 @@ impl Paint {
     /// The gradient's common part, if this is a gradient.
     pub fn gradient(&self) -> Option<&Gradient> {
         match self {
-            Paint::Solid(_) => None,
+            Paint::Solid(_) | Paint::Image(_) => None,
             Paint::LinearGradient(g) => Some(&g.gradient),
             Paint::RadialGradient(g) => Some(&g.gradient),
         }
@@ -65,6 +70,10 @@ impl Paint {
                 Arc::make_mut(&mut g).gradient.opacity *= o;
                 Paint::RadialGradient(g)
             }
+            Paint::Image(mut i) => {
+                Arc::make_mut(&mut i).opacity *= o;
+                Paint::Image(i)
+            }
         }
     }
 
@@ -73,6 +82,7 @@ impl Paint {
     pub fn is_visible(&self) -> bool {
         match self {
             Paint::Solid(c) => c.a > 0.0,
+            Paint::Image(i) => i.opacity > 0.0,
             _ => self
                 .gradient()
                 .is_some_and(|g| g.opacity > 0.0 && g.stops.iter().any(|s| s.color.a > 0.0)),
@@ -171,4 +181,96 @@ pub struct RadialGradient {
     pub f: DVec2,
     /// The focal circle's radius (at least 0).
     pub fr: f64,
+}
+
+/// How an image is reconstructed between its texels (SVG `image-rendering`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ImageFilter {
+    /// Each texel a square of constant colour (`optimizeSpeed`, `pixelated`, `crisp-edges`).
+    Nearest,
+    /// Bilinear interpolation between texel centres, the edge texels padded outwards
+    /// (`auto`, `optimizeQuality`, `smooth`).
+    #[default]
+    Bilinear,
+}
+
+/// An image's texels, decoded once: their running sums along each row, premultiplied, for
+/// sRGB and for linear-light blending (see `crate::shading`, 32 bytes a texel).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Texels {
+    width: u32,
+    height: u32,
+    opaque: bool,
+    srgb: TexelTable,
+    linear: TexelTable,
+}
+
+impl Texels {
+    /// The widest and tallest image taken.
+    pub const MAX_SIDE: u32 = MAX_IMAGE_SIDE;
+
+    /// Texels from 8-bit sRGB-encoded RGBA with straight alpha, row-major; `None` unless
+    /// `rgba` holds `width × height` texels and both sides are in `1..=MAX_SIDE`. Takes
+    /// [`Texels::table_bytes`] bytes, which a caller with a budget charges first.
+    pub fn from_rgba8(width: u32, height: u32, rgba: &[u8]) -> Option<Texels> {
+        let sides = 1..=Self::MAX_SIDE;
+        let len = (width as u64 * height as u64).checked_mul(4)?;
+        if !sides.contains(&width) || !sides.contains(&height) || rgba.len() as u64 != len {
+            return None;
+        }
+        Some(Texels {
+            width,
+            height,
+            opaque: rgba.chunks_exact(4).all(|p| p[3] == 255),
+            srgb: TexelTable::new(width, height, rgba, ColorSpace::Srgb),
+            linear: TexelTable::new(width, height, rgba, ColorSpace::Linear),
+        })
+    }
+
+    /// Bytes the texels of a `width × height` image take.
+    pub fn table_bytes(width: u32, height: u32) -> u64 {
+        2 * TexelTable::bytes(width, height)
+    }
+
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Whether every texel is opaque.
+    pub fn is_opaque(&self) -> bool {
+        self.opaque
+    }
+
+    /// The table for blending in linear light or in sRGB.
+    pub(crate) fn table(&self, linear: bool) -> &TexelTable {
+        if linear {
+            &self.linear
+        } else {
+            &self.srgb
+        }
+    }
+}
+
+/// An image as a paint: its texels placed in the item's user space, where the item's
+/// shape is the image's region (a draw item showing an image is that rectangle).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImagePaint {
+    /// The texels, shared.
+    pub texels: Arc<Texels>,
+    /// Texel space (texel `(i, j)` covers `[i, i+1] × [j, j+1]`) to the item's user space
+    /// (invertible).
+    pub transform: DAffine2,
+    /// The part of texel space drawn, `(lo, hi)` within `[0, W] × [0, H]`: the whole image,
+    /// or less where a viewport cuts it. Pixels get the mean over their preimage inside it.
+    pub region: (DVec2, DVec2),
+    /// How texels are reconstructed.
+    pub filter: ImageFilter,
+    /// Multiplies the image's alpha.
+    pub opacity: f32,
 }

@@ -1,9 +1,11 @@
 //! Paints made ready for one item of one render: a solid colour premultiplied in the
-//! blending space, or a gradient with its ramp and its parameter in device pixels, giving
-//! each pixel the box-filtered (area-averaged) colour of the gradient over its square.
+//! blending space, a gradient with its ramp and its parameter in device pixels, or an
+//! image under its device transform, giving each pixel the box-filtered (area-averaged)
+//! colour of the paint over its square.
 //!
 //! A linear gradient's average is exact in closed form ([`linear`]); a radial one is
-//! integrated numerically with an adaptive split of the pixel ([`radial`]). The compositor
+//! integrated numerically with an adaptive split of the pixel ([`radial`]); an image's is
+//! exact for any affine map, by Green's theorem over running sums of its texels ([`image`]). The compositor
 //! draws it as `dst ← α·Ĉ + (1 − α·Ĉ_a)·dst`, with `α` the coverage and `Ĉ` the
 //! premultiplied average over the whole pixel. In a partially covered pixel the right
 //! colour is the average over the covered part; using the whole pixel's instead differs
@@ -12,9 +14,12 @@
 //! where stripes are finer than the pixel, where both averages are still means over parts
 //! of the same pixel).
 
+mod image;
 mod linear;
 mod radial;
 mod ramp;
+
+pub(crate) use image::{TexelTable, MAX_SIDE as MAX_IMAGE_SIDE};
 
 use crate::budget::Budget;
 use crate::composite::{premultiplied, ColorSpace, Compositor};
@@ -22,6 +27,7 @@ use crate::coverage::Coverage;
 use crate::scene::{LinearGradient, Paint};
 use crate::Result;
 use glam::DAffine2;
+use image::ImageShading;
 use radial::Conical;
 use ramp::Ramp;
 
@@ -34,6 +40,8 @@ pub(crate) enum Shading {
     Linear { ramp: Ramp, a: f64, b: f64, c0: f64 },
     /// A two-point conical gradient.
     Radial { ramp: Ramp, conical: Conical },
+    /// An image.
+    Image(ImageShading),
     /// Nothing to draw (a gradient under a transform that cannot be inverted).
     None,
 }
@@ -49,6 +57,10 @@ impl Shading {
     ) -> Result<Shading> {
         let gradient = match paint {
             Paint::Solid(c) => return Ok(Shading::Solid(premultiplied(*c, space))),
+            // The texels were charged when they were decoded.
+            Paint::Image(i) => {
+                return Ok(ImageShading::new(i, to_device, space).map_or(Shading::None, Shading::Image))
+            }
             _ => paint.gradient().expect("a gradient"),
         };
         let bytes = Ramp::pieces_for(gradient, space) * Ramp::PIECE_BYTES;
@@ -64,7 +76,7 @@ impl Shading {
                 Some(conical) => Shading::Radial { ramp, conical },
                 None => Shading::None,
             },
-            Paint::Solid(_) => unreachable!("handled above"),
+            Paint::Solid(_) | Paint::Image(_) => unreachable!("handled above"),
         })
     }
 
@@ -81,6 +93,7 @@ impl Shading {
         match self {
             Shading::Solid(c) => c[3] >= 1.0,
             Shading::Linear { ramp, .. } => ramp.is_opaque(),
+            Shading::Image(i) => i.is_opaque(),
             // Radial gradients are transparent where their cone does not reach.
             Shading::Radial { .. } | Shading::None => false,
         }
@@ -97,6 +110,7 @@ impl Shading {
                 linear::box_average(ramp, c, a.abs() / 2.0, b.abs() / 2.0)
             }
             Shading::Radial { ramp, conical } => conical.pixel_average(ramp, x, y),
+            Shading::Image(i) => i.pixel_average(x, y),
         };
         // Rounding can leave a channel a hair outside [0, α]; a parameter that overflowed
         // (a gradient squeezed below 10⁻³⁰⁰ of a pixel) paints nothing.

@@ -96,7 +96,7 @@ fn vello_paint(paint: &Paint, transform: DAffine2) -> (vello_cpu::PaintType, Aff
         Paint::RadialGradient(r) => {
             Gradient::new_two_point_radial(p(r.f), r.fr as f32, p(r.c), r.r as f32)
         }
-        Paint::Solid(_) => unreachable!("solid paints returned above"),
+        Paint::Solid(_) | Paint::Image(_) => unreachable!("no gradient: returned above"),
     }
     .with_stops(stops.as_slice())
     .with_extend(match g.spread {

@@ -65,8 +65,8 @@ pub use pipeline::{RenderOptions, MAX_CANVAS_PIXELS};
 #[cfg(feature = "tiny-skia")]
 pub use pixmap::{FillExact, Unsupported};
 pub use scene::{
-    BlendMode, ClipPath, ClipShape, Color, ElementKind, Gradient, GradientStop, Group,
-    ImageFilter, ImagePaint, Interpolation, LinearGradient, Mask, MaskKind, Node, Paint,
-    RadialGradient, Scene, Shape, SpreadMethod, Texels,
+    BlendMode, ClipPath, ClipShape, Color, ElementKind, Gradient, GradientStop, Group, ImageFilter,
+    ImagePaint, Interpolation, LinearGradient, Mask, MaskKind, Node, Paint, RadialGradient, Scene,
+    Shape, SpreadMethod, Texels,
 };
 pub use scene_methods::{fxaa, FXAA_PRESET};

@@ -69,6 +69,10 @@ enum Command {
         /// Largest input file read, in bytes: 1000000, 1e6, 64KiB, 256MiB, 2GiB, 5MB.
         #[arg(long, value_name = "BYTES", default_value = DEFAULT_MAX_INPUT, value_parser = parse_byte_size)]
         max_input: u64,
+        /// Directory `<image>` files are read from: relative hrefs only, resolved inside it
+        /// (symlinks too), regular files up to --max-input. Without it no file is read.
+        #[arg(long, value_name = "DIR")]
+        resources: Option<PathBuf>,
     },
     /// Render every input with every method, time it, measure it against the ground truth
     /// and write DIR/report.csv, DIR/report.md and DIR/report.svg.
@@ -183,8 +187,17 @@ fn run(cli: Cli) -> prefilter::Result<()> {
             png16,
             max_memory,
             max_input,
+            resources,
         } => {
             let method: Method = method.parse()?;
+            if let Some(dir) = &resources {
+                if !dir.is_dir() {
+                    return Err(prefilter::Error::Io(format!(
+                        "--resources {}: not a directory",
+                        dir.display()
+                    )));
+                }
+            }
             // Refuse a bad output before doing any work: a wrong extension, the input itself,
             // an unwritable folder (the temporary is created now and renamed at the end).
             let format = Format::from_path(&output, png16)?;
@@ -204,7 +217,11 @@ fn run(cli: Cli) -> prefilter::Result<()> {
             };
             let text = input.read_text()?;
             let budget = prefilter::Budget::new(max_memory);
-            let doc = prefilter::svg::parse_with(&text, &budget)?;
+            let read = prefilter::svg::Options {
+                resources,
+                max_input,
+            };
+            let doc = prefilter::svg::parse_with_options(&text, &budget, &read)?;
             // One budget for the whole run: the render gets what reading left.
             let options = RenderOptions {
                 max_memory: budget.remaining(),

@@ -278,7 +278,7 @@ fn green(
             }
         }
     }
-    if !(area.abs() > 0.0) {
+    if area == 0.0 || !area.is_finite() {
         return [0.0; 4];
     }
     sum.map(|s| s / area)
@@ -320,7 +320,10 @@ fn bilinear(table: &TexelTable, poly: &Polygon) -> [f64; 4] {
     let q = |r: u32, k: i64, u: f64| -> [f64; 4] {
         let kb = k.max(0) as u32;
         let kn = (k + 1).clamp(0, w - 1) as u32;
-        let (n, nr) = (table.run(kb, reference, r), table.run(kb + 1, reference + 1, r));
+        let (n, nr) = (
+            table.run(kb, reference, r),
+            table.run(kb + 1, reference + 1, r),
+        );
         let (a, b) = (table.texel(kb, r), table.texel(kn.min(last_column), r));
         let f = u - (kb as i64 - k0) as f64 - 0.5;
         std::array::from_fn(|c| (n[c] + nr[c]) / 2.0 + a[c] * f + (b[c] - a[c]) * f * f / 2.0)
@@ -369,7 +372,10 @@ mod tests {
             ImageFilter::Bilinear => {
                 let u = (p.x - 0.5).clamp(0.0, w - 1.0);
                 let v = (p.y - 0.5).clamp(0.0, h - 1.0);
-                let (i, j) = ((u.floor() as u32).min(table.width - 2), (v.floor() as u32).min(table.height - 2));
+                let (i, j) = (
+                    (u.floor() as u32).min(table.width - 2),
+                    (v.floor() as u32).min(table.height - 2),
+                );
                 let (fu, fv) = (u - i as f64, v - j as f64);
                 let t = |a, b| table.texel(a, b);
                 let (a, b, c, d) = (t(i, j), t(i + 1, j), t(i, j + 1), t(i + 1, j + 1));
@@ -466,7 +472,11 @@ mod tests {
         for j in 0..16 {
             for i in 0..16 {
                 let on = (i + j) % 2 == 0;
-                rgba.extend_from_slice(if on { &[255, 0, 0, 255] } else { &[0, 0, 255, 128] });
+                rgba.extend_from_slice(if on {
+                    &[255, 0, 0, 255]
+                } else {
+                    &[0, 0, 255, 128]
+                });
             }
         }
         let texels = Arc::new(Texels::from_rgba8(16, 16, &rgba).unwrap());
@@ -486,7 +496,10 @@ mod tests {
                 let got = s.pixel_average(x, y);
                 for c in 0..4 {
                     // The texels' rounding to 2⁻¹⁶.
-                    assert!((got[c] - want[c]).abs() < 1e-5, "{filter:?} {x},{y}: {got:?}");
+                    assert!(
+                        (got[c] - want[c]).abs() < 1e-5,
+                        "{filter:?} {x},{y}: {got:?}"
+                    );
                 }
             }
         }

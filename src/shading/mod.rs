@@ -59,7 +59,9 @@ impl Shading {
             Paint::Solid(c) => return Ok(Shading::Solid(premultiplied(*c, space))),
             // The texels were charged when they were decoded.
             Paint::Image(i) => {
-                return Ok(ImageShading::new(i, to_device, space).map_or(Shading::None, Shading::Image))
+                return Ok(
+                    ImageShading::new(i, to_device, space).map_or(Shading::None, Shading::Image)
+                )
             }
             _ => paint.gradient().expect("a gradient"),
         };

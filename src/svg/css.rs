@@ -53,10 +53,22 @@ const PROPERTIES: &[&str] = &[
     "transform-origin",
     "overflow",
     "shape-rendering",
+    "image-rendering",
     "stop-color",
     "stop-opacity",
     "color-interpolation",
 ];
+
+/// Values a property takes in CSS but not as a presentation attribute (SVG 1.1's
+/// `image-rendering` attribute knows `auto`, `optimizeSpeed` and `optimizeQuality` only;
+/// usvg draws the same).
+fn css_only(name: &str, value: &str) -> bool {
+    name == "image-rendering"
+        && matches!(
+            value.trim(),
+            "smooth" | "high-quality" | "crisp-edges" | "pixelated"
+        )
+}
 
 /// Remove `/* … */` comments.
 pub(crate) fn strip_comments(text: &str) -> String {
@@ -132,7 +144,10 @@ pub(crate) fn declarations<'a, 'b>(
     )?;
     let mut decls: Vec<Decl<'a>> = Vec::with_capacity(attributes + from_sheet);
     for a in node.attributes() {
-        if a.namespace().is_none() && PROPERTIES.contains(&a.name()) {
+        if a.namespace().is_none()
+            && PROPERTIES.contains(&a.name())
+            && !css_only(a.name(), a.value())
+        {
             decls.push((Cow::Borrowed(a.name()), Cow::Borrowed(a.value()), false));
         }
     }

@@ -7,13 +7,14 @@
 //! Elements and features this reader does not draw are skipped and named once each in
 //! [`Document::unsupported`], as are those it draws otherwise than SVG says (aliased
 //! edges), so that no document renders wrong without a warning. Clip paths and the clips
-//! of nested viewports are read in [`clip`].
+//! of nested viewports are read in [`clip`]; `<image>` in [`image`].
 
 mod clip;
 mod css;
 mod dashes;
 mod entities;
 mod gradient;
+mod image;
 mod markers;
 mod mask;
 mod paint;
@@ -33,6 +34,28 @@ use roxmltree::Node as XNode;
 use style::Computed;
 use tree::{Ctx, Frame, Reader};
 use units::{parse_aspect, parse_view_box, view_box_transform, Axis, Length, Units};
+
+pub use image::{MAX_DATA_URL_BYTES, MAX_IMAGE_DEPTH, MAX_NESTED_SVG_TEXT};
+
+/// What the reader may read besides the document: files under a resources directory.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The directory `<image>` hrefs that are relative paths are read from (`--resources`).
+    /// `None` (the default): no file is read; such images are skipped with a warning.
+    /// Absolute paths, `file:` and network URLs are never read.
+    pub resources: Option<std::path::PathBuf>,
+    /// The largest file read from `resources` (`--max-input`).
+    pub max_input: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            resources: None,
+            max_input: crate::input::DEFAULT_MAX_INPUT,
+        }
+    }
+}
 
 pub(crate) const SVG_NS: &str = "http://www.w3.org/2000/svg";
 pub(crate) const XLINK_NS: &str = "http://www.w3.org/1999/xlink";
@@ -77,6 +100,28 @@ pub fn parse(text: &str) -> Result<Document> {
 /// [`Error::InvalidNumber`] for numbers that overflow f64 or geometry that becomes
 /// non-finite.
 pub fn parse_with(text: &str, budget: &Budget) -> Result<Document> {
+    parse_with_options(text, budget, &Options::default())
+}
+
+/// [`parse_with`], reading `<image>` files as `options` allow (see [`image`] for what is
+/// read and what is charged: decoded images are charged from their header before they are
+/// decoded, SVG images are parsed with the same budget).
+pub fn parse_with_options(text: &str, budget: &Budget, options: &Options) -> Result<Document> {
+    let nested = std::cell::Cell::new(0);
+    read_document(text, budget, image::Images::new(options, 0, &nested), None)
+}
+
+/// Where a document read as an SVG image goes: the transform from its canvas (of the size
+/// given) to the outer document's canvas, `None` when it draws nothing, and the outer canvas.
+pub(crate) type Place<'p> = (&'p dyn Fn(DVec2) -> Option<DAffine2>, DVec2);
+
+/// Parse a document, or an SVG image inside one (`place`).
+fn read_document(
+    text: &str,
+    budget: &Budget,
+    images: image::Images<'_>,
+    place: Option<Place<'_>>,
+) -> Result<Document> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     if text.trim().is_empty() {
         return Err(Error::Svg("empty document".into()));
@@ -125,8 +170,8 @@ pub fn parse_with(text: &str, budget: &Budget) -> Result<Document> {
             root.tag_name().namespace().unwrap_or("")
         )));
     }
-    let reader = Reader::new(&doc, budget)?;
-    read_root(reader, root)
+    let reader = Reader::new(&doc, budget, images)?;
+    read_root(reader, root, place)
 }
 
 /// Charge the XML tree's nodes and attributes, held while the tree lives. The node count is
@@ -214,7 +259,6 @@ pub(crate) fn is_svg(n: XNode) -> bool {
 /// Element kinds that would draw but are not supported: skipped and reported.
 pub(crate) const UNSUPPORTED: &[&str] = &[
     "text",
-    "image",
     "foreignObject",
     "video",
     "audio",
@@ -248,7 +292,11 @@ pub(crate) const RENDERABLE: &[&str] = &[
 ];
 
 /// The root `<svg>`: canvas size, viewBox mapping and root style, then its content.
-fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Document> {
+fn read_root<'a, 'i>(
+    mut r: Reader<'a, 'i>,
+    root: XNode<'a, 'i>,
+    place: Option<Place<'_>>,
+) -> Result<Document> {
     // The root's own style, first with a provisional viewport for its font size.
     let vb = match root.attribute("viewBox") {
         Some(v) => parse_view_box(v)?,
@@ -315,13 +363,20 @@ fn read_root<'a, 'i>(mut r: Reader<'a, 'i>, root: XNode<'a, 'i>) -> Result<Docum
         let par = parse_aspect(root.attribute("preserveAspectRatio"));
         t *= view_box_transform(vb, par, 0.0, 0.0, w, h);
     }
+    let mut scene = Scene::new(w, h);
+    r.canvas = DVec2::new(w, h);
+    if let Some((place, canvas)) = place {
+        match place(DVec2::new(w, h)) {
+            Some(outer) => t = outer * t,
+            None => return Ok(r.finish(scene)),
+        }
+        r.canvas = canvas;
+    }
     if !t.is_finite() {
         return Err(Error::InvalidNumber(
             "root viewBox transform is not finite".into(),
         ));
     }
-    let mut scene = Scene::new(w, h);
-    r.canvas = DVec2::new(w, h);
     // A root that fails its conditions draws nothing on a canvas of its size (as resvg).
     if style.display_none || style.opacity <= 0.0 || !Reader::conditions(root) {
         return Ok(r.finish(scene));

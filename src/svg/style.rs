@@ -49,6 +49,9 @@ pub(crate) struct Computed {
     pub context: ContextPaint,
     /// `shape-rendering` asks for aliased edges (`crispEdges` or `optimizeSpeed`).
     pub aliased: bool,
+    /// `image-rendering` asks for texels as squares (`optimizeSpeed`, `pixelated`,
+    /// `crisp-edges`) rather than smooth reconstruction.
+    pub pixelated: bool,
     // Not inherited:
     /// The `transform` property (attribute, style sheet or `style`), before its origin.
     pub transform: DAffine2,
@@ -108,6 +111,7 @@ impl Default for Computed {
             markers_at: 2,
             context: None,
             aliased: false,
+            pixelated: false,
             transform: DAffine2::IDENTITY,
             origin: None,
             overflow_visible: false,
@@ -390,6 +394,12 @@ pub(crate) fn compute<'t>(
                 "crispEdges" | "optimizeSpeed" => c.aliased = true,
                 "auto" | "geometricPrecision" => c.aliased = false,
                 "inherit" => c.aliased = parent.aliased,
+                _ => {}
+            },
+            "image-rendering" => match value {
+                "optimizeSpeed" | "pixelated" | "crisp-edges" => c.pixelated = true,
+                "auto" | "optimizeQuality" | "smooth" | "high-quality" => c.pixelated = false,
+                "inherit" => c.pixelated = parent.pixelated,
                 _ => {}
             },
             // CSS properties only (as attributes they are not presentation attributes).

@@ -99,13 +99,19 @@ pub(super) struct Reader<'a, 'i> {
     pub in_marker: bool,
     /// The style each marker's content inherits (see `markers`).
     pub marker_styles: HashMap<NodeId, Computed>,
+    /// What `<image>` may read, and the images decoded so far.
+    pub(super) images: super::image::Images<'a>,
 }
 
 /// Bytes one scene item takes, with the slack of the vector it is pushed to.
 pub(super) const ITEM_BYTES: u64 = 2 * std::mem::size_of::<Node>() as u64;
 
 impl<'a, 'i> Reader<'a, 'i> {
-    pub fn new(doc: &'a roxmltree::Document<'i>, budget: &'a Budget) -> Result<Self> {
+    pub fn new(
+        doc: &'a roxmltree::Document<'i>,
+        budget: &'a Budget,
+        images: super::image::Images<'a>,
+    ) -> Result<Self> {
         let mut r = Reader {
             doc,
             gradients: GradientCache::default(),
@@ -128,6 +134,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             patterns: Patterns::new(budget)?,
             in_marker: false,
             marker_styles: HashMap::new(),
+            images,
         };
         for n in doc.descendants().filter(|n| n.is_element()) {
             if let Some(id) = n.attribute("id") {
@@ -281,7 +288,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             }
         }
         let name = node.tag_name().name();
-        let known = matches!(name, "g" | "a" | "switch" | "svg" | "use")
+        let known = matches!(name, "g" | "a" | "switch" | "svg" | "use" | "image")
             || shapes::SHAPES.contains(&name)
             || (name == "symbol" && use_size.is_some())
             || UNSUPPORTED.contains(&name)
@@ -449,6 +456,15 @@ impl<'a, 'i> Reader<'a, 'i> {
                 f.use_size = Some(size);
                 Action::Enter(f)
             }
+            "image" => {
+                let ctx = Ctx {
+                    transform,
+                    units,
+                    style,
+                };
+                let nodes = self.image(node, &ctx)?;
+                self.finish_element(nodes, &ctx)?
+            }
             _ => self.draw(
                 node,
                 Ctx {
@@ -510,9 +526,14 @@ impl<'a, 'i> Reader<'a, 'i> {
             &mut report,
             markers,
         )?;
-        let nodes = self.masked(nodes, &ctx)?;
+        self.finish_element(nodes, &ctx)
+    }
+
+    /// An element's draw items with its mask and clip path.
+    fn finish_element(&mut self, nodes: Vec<Node>, ctx: &Ctx) -> Result<Action<'a, 'i>> {
+        let nodes = self.masked(nodes, ctx)?;
         Ok(Action::Draw(
-            match ClipRequest::of(&style.clip_path, t, ctx.units) {
+            match ClipRequest::of(&ctx.style.clip_path, ctx.transform, ctx.units) {
                 Some(request) => match self.resolve_clip(&request, &nodes)? {
                     Some(clip) => clipped(nodes, clip),
                     None => nodes,

@@ -299,7 +299,7 @@ fn gradient_at(shape: &Shape, p: DVec2) -> [f64; 4] {
             );
             (q - r.c).length() / r.r
         }
-        Paint::Solid(_) => unreachable!(),
+        Paint::Solid(_) | Paint::Image(_) => unreachable!(),
     };
     let u = match g.spread {
         SpreadMethod::Pad => t.clamp(0.0, 1.0),

@@ -9,6 +9,7 @@
 //!   for features it skips itself), and no output file nor temporary left behind;
 //! - exit 0 with a complete `.npy` of the right picture.
 
+use crate::common::{base64, png_header};
 use crate::support::run::{self, Run};
 use std::path::Path;
 
@@ -133,33 +134,6 @@ fn assert_same_picture(a: &Outcome, b: &Outcome, what: &str) {
             pb[i]
         );
     }
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
-
-/// A PNG header (signature and IHDR) claiming `w × h` pixels; no image data follows.
-fn png_header(w: u32, h: u32) -> Vec<u8> {
-    let mut b = b"\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR".to_vec();
-    b.extend_from_slice(&w.to_be_bytes());
-    b.extend_from_slice(&h.to_be_bytes());
-    b.extend_from_slice(&[8, 6, 0, 0, 0, 0, 0, 0, 0]);
-    b
 }
 
 /// A red 64 × 64 SVG: what a leaked file would draw.
@@ -298,7 +272,7 @@ fn resvg_embedded_images_over_the_limits_are_refused() {
     );
     let o = resvg(&d, &svg(64, 64, &body), "huge PNG as text/plain");
     assert_refused(&o, "100000 × 100000 pixels", "huge PNG as text/plain");
-    // A small one is fine (this build of resvg does not decode raster images: not drawn).
+    // A small one is fine (a header alone does not decode: not drawn).
     let body = format!(
         r#"{SQUARE}<image href="data:image/png;base64,{}" width="64" height="64"/>"#,
         base64(&png_header(4, 4))

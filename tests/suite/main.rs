@@ -22,6 +22,7 @@ mod hostile_files;
 mod hostile_input;
 mod hostile_reader;
 mod hostile_reference;
+mod images;
 mod interop;
 mod markers;
 mod masks;

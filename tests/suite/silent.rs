@@ -306,6 +306,7 @@ const CASES: &[Case] = &[
 /// Cases the reader draws today and must match resvg outright (not merely report).
 const MUST_MATCH: &[&str] = &[
     "rect",
+    "image",
     "rect rx ry",
     "circle ellipse",
     "line polyline polygon",
@@ -407,9 +408,8 @@ fn every_case_draws_something() {
     let options = RenderOptions::default();
     let background = render_resvg(&blank, &blank_doc.scene, &options).unwrap();
     for case in CASES {
-        if matches!(case.name, "text" | "foreignObject" | "image") {
-            // resvg draws text only with fonts loaded, no foreignObject at all, and raster
-            // images only with its image decoders, which this build leaves out.
+        if matches!(case.name, "text" | "foreignObject") {
+            // resvg draws text only with fonts loaded, and no foreignObject at all.
             continue;
         }
         let text = document(case.body);

@@ -224,7 +224,7 @@ fn fixture_names() -> Vec<String> {
     let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/svg-fixtures"));
     common::svg_files(&dir)
         .iter()
-        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .map(|p| p.strip_prefix(&dir).unwrap().to_string_lossy().into_owned())
         .filter(|name| !CLIPPED.contains(&name.as_str()))
         .collect()
 }

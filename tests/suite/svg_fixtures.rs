@@ -118,17 +118,28 @@ fn group_opacity_composites_a_layer() {
 
 /// Fixtures where the box filter and resvg's point samples must disagree, and the truth
 /// they are measured against instead.
-const NOT_RESVG: &[(&str, &str)] = &[(
-    "fine-gradients.svg",
-    "stripes finer than a pixel: a point sample shows moiré; measured against many samples \
-     a pixel in tests/suite/gradients.rs",
-)];
+const NOT_RESVG: &[(&str, &str)] = &[
+    (
+        "fine-gradients.svg",
+        "stripes finer than a pixel: a point sample shows moiré; measured against many samples \
+         a pixel in tests/suite/gradients.rs",
+    ),
+    (
+        "images/downscale.svg",
+        "a one-texel checkerboard at 1/8 scale: resvg samples one texel a pixel (black or \
+         white); measured against its mean in tests/suite/images.rs",
+    ),
+];
 
 #[test]
 fn fixtures_agree_with_resvg() {
     let dir = common::project_fixture("");
     for svg in common::svg_files(&dir) {
-        let name = svg.file_name().unwrap().to_string_lossy().into_owned();
+        let name = svg
+            .strip_prefix(&dir)
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
         if let Some((_, why)) = NOT_RESVG.iter().find(|k| k.0 == name) {
             eprintln!("{name}: not compared with resvg ({why})");
             continue;

@@ -842,17 +842,14 @@ fn anchors_draw_like_groups() {
 #[test]
 fn unsupported_kinds_are_listed_once_each() {
     let d = doc(r#"<title>t</title><desc>d</desc><metadata><x/></metadata>
-           <text>one</text><text>two</text><image href="x.png" width="1" height="1"/>
+           <text>one</text><text>two</text><foreignObject width="1" height="1"/>
            <defs><filter id="f"/><clipPath id="c"/><mask id="m"/><marker id="k"/></defs>
            <rect width="1" height="1" filter="url(#f)"/>
            <rect width="1" height="1" clip-path="url(#c)" mask="url(#m)"/>
            <path d="M0 0 L 1 1" stroke="red" marker-end="url(#k)"/>
            <text>three</text>
            <foreignObject width="1" height="1"/>"#);
-    assert_eq!(
-        d.unsupported,
-        vec!["text", "image", "filter", "foreignObject"]
-    );
+    assert_eq!(d.unsupported, vec!["text", "foreignObject", "filter"]);
     // The shapes still draw (without the effect).
     assert_eq!(shapes(&d).len(), 4);
     // Foreign-namespace elements and references to nothing are not reported.

@@ -24,7 +24,7 @@
 //!    path points; nodes). Refused: buffers alive at once over the byte budget, work over
 //!    [`MAX_WORK`], masks nested over [`MAX_MASK_DEPTH`], pattern tiles over
 //!    [`MAX_PATTERN_TILE_PIXELS`], raster images over [`MAX_IMAGE_PIXELS`] (by the size
-//!    usvg reads from their header), blurs over [`MAX_BLUR_STD_DEV`] device pixels, filter
+//!    usvg reads from their header; their decoded pixmaps are buffers as well), blurs over [`MAX_BLUR_STD_DEV`] device pixels, filter
 //!    regions past resvg's integer range (where it would panic).
 //!
 //! The walk follows resvg's code (layers the size of the group's layer bounds clamped to
@@ -42,8 +42,9 @@
 //!   checks themselves (linear; the walk stops at [`MAX_WORK`]);
 //! - a `data:` URL is decoded by usvg before the resolver sees its size: at most the size of
 //!   the input, which the caller bounds;
-//! - raster images are never decoded (this build of resvg has no `raster-images`), so only
-//!   their header is checked;
+//! - a raster image's decoders (resvg's `raster-images`: png, zune-jpeg, gif, image-webp)
+//!   are trusted to allocate what the header usvg reads claims (charged as 8 bytes a
+//!   pixel): the gif decoder caps its frame buffers, zune-jpeg its dimensions;
 //! - the time is an estimate: the weights are measured on resvg 0.49 (about a nanosecond a
 //!   unit on one unloaded core), a slower machine takes longer for the same work, and
 //!   tiny-skia's path work (edge building, stroking) is charged by point count and

@@ -287,8 +287,9 @@ impl Walk {
         Ok(tile)
     }
 
-    /// resvg's `image::render`: a nested SVG renders into a pixmap the size of the target.
-    /// Raster images are not decoded by this build of resvg; their size is still checked.
+    /// resvg's `image::render`: a nested SVG renders into a pixmap the size of the target;
+    /// a raster image is decoded into a pixmap of its size (and, for JPEG, GIF and WebP, a
+    /// decoder buffer of as much again), drawn as a pattern over its rectangle.
     fn image(
         &mut self,
         image: &usvg::Image,
@@ -306,6 +307,13 @@ impl Walk {
                     size.height()
                 ));
             }
+            if !image.is_visible() {
+                return Ok(());
+            }
+            let what = || format!("a {} × {} image", size.width(), size.height());
+            let decoded = self.alloc(px as u64, 8, what)?;
+            self.charge(px as u64 + pixels(target.0, target.1), what)?;
+            self.free(decoded);
             return Ok(());
         };
         if !image.is_visible() {

@@ -234,7 +234,6 @@ fn green(
 ) -> [f64; 4] {
     let mut sum = [0.0; 4];
     let mut area = 0.0;
-    let mut cuts: Vec<f64> = Vec::new();
     for k in 0..poly.n {
         let a = poly.v[k] - origin;
         let b = poly.v[(k + 1) % poly.n] - origin;
@@ -243,24 +242,18 @@ fn green(
             continue;
         }
         area += (a.x + b.x) / 2.0 * d.y;
-        // Parameters in (0, 1) where the edge meets a grid line.
-        cuts.clear();
-        cuts.push(0.0);
-        for (p0, p1, dp) in [(a.x, b.x, d.x), (a.y, b.y, d.y)] {
-            if dp == 0.0 {
-                continue;
+        // The pieces between the parameters where the edge meets a grid line, in order:
+        // the two axes' crossings merged.
+        let mut across = [
+            Crossings::new(a.x, b.x, offset),
+            Crossings::new(a.y, b.y, offset),
+        ];
+        let mut t0 = 0.0;
+        while t0 < 1.0 {
+            let t1 = across[0].peek().min(across[1].peek()).min(1.0);
+            for c in &mut across {
+                c.pass(t1);
             }
-            let (l, h) = (p0.min(p1), p0.max(p1));
-            let mut line = (l - offset).floor() + 1.0 + offset;
-            while line < h {
-                cuts.push((line - p0) / dp);
-                line += 1.0;
-            }
-        }
-        cuts.push(1.0);
-        cuts.sort_by(f64::total_cmp);
-        for w in cuts.windows(2) {
-            let (t0, t1) = (w[0], w[1]);
             if t1 <= t0 {
                 continue;
             }
@@ -276,12 +269,60 @@ fn green(
             for c in 0..4 {
                 sum[c] += dv * (ga[c] + 4.0 * gm[c] + gb[c]);
             }
+            t0 = t1;
         }
     }
     if area == 0.0 || !area.is_finite() {
         return [0.0; 4];
     }
     sum.map(|s| s / area)
+}
+
+/// The parameters `t` in (0, 1), increasing, where the segment from `p0` to `p1` (one
+/// coordinate) meets the lines `k + offset` strictly between its ends: `t₀ + k/|p1 − p0|`.
+struct Crossings {
+    first: f64,
+    step: f64,
+    passed: u64,
+    count: u64,
+}
+
+impl Crossings {
+    fn new(p0: f64, p1: f64, offset: f64) -> Crossings {
+        let dp = p1 - p0;
+        let (lo, hi) = (p0.min(p1), p0.max(p1));
+        // The first line above `lo` and the last below `hi`.
+        let above = (lo - offset).floor() + 1.0 + offset;
+        let below = (hi - offset).ceil() - 1.0 + offset;
+        let count = if dp != 0.0 && below >= above {
+            (below - above) as u64 + 1
+        } else {
+            0
+        };
+        let start = if dp > 0.0 { above } else { below };
+        Crossings {
+            first: (start - p0) / dp,
+            step: 1.0 / dp.abs(),
+            passed: 0,
+            count,
+        }
+    }
+
+    /// The next crossing, or infinity.
+    fn peek(&self) -> f64 {
+        if self.passed < self.count {
+            self.first + self.passed as f64 * self.step
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Move past the crossings at or before `t`.
+    fn pass(&mut self, t: f64) {
+        while self.peek() <= t {
+            self.passed += 1;
+        }
+    }
 }
 
 /// The mean of the nearest reconstruction over `poly` (scaled by 2¹⁶).

@@ -37,7 +37,7 @@ use super::style::length_attr;
 use super::tree::{href, Ctx, Reader};
 use super::units::{parse_aspect, view_box_transform, Axis, ViewBox};
 use super::{layer, read_document, Options, Place};
-use crate::budget::Budget;
+use crate::budget::{Budget, Held};
 use crate::geometry::Path;
 use crate::input::InputFile;
 use crate::scene::{
@@ -82,10 +82,11 @@ impl<'a> Images<'a> {
     }
 }
 
-/// An image's bytes and what they claim to be.
-struct Source {
+/// An image's bytes and what they claim to be, charged while they live.
+struct Source<'a> {
     bytes: Vec<u8>,
     svg: bool,
+    _held: Held<'a>,
 }
 
 /// Where the image goes in its element's user space.
@@ -120,7 +121,7 @@ impl<'a, 'i> Reader<'a, 'i> {
     }
 
     /// The bytes `href` names, if they may be read; `None` (reported) otherwise.
-    fn image_source(&mut self, node: XNode) -> Result<Option<Source>> {
+    fn image_source(&mut self, node: XNode) -> Result<Option<Source<'a>>> {
         let href = href(node).unwrap_or("").trim();
         if href.is_empty() {
             return Ok(None);
@@ -130,7 +131,7 @@ impl<'a, 'i> Reader<'a, 'i> {
                 self.report("image data: URLs over 64 MiB");
                 return Ok(None);
             }
-            return Ok(self.data_url(rest));
+            return self.data_url(rest);
         }
         let scheme = href
             .split_once(':')
@@ -147,10 +148,10 @@ impl<'a, 'i> Reader<'a, 'i> {
             self.report("image files missing or outside --resources");
             return Ok(None);
         };
-        let bytes = match InputFile::open(&path, self.images.options.max_input) {
+        let (bytes, held) = match InputFile::open(&path, self.images.options.max_input) {
             Ok(file) => {
-                let _held = self.budget.hold("an image file", file.len())?;
-                file.read_bytes()?
+                let held = self.budget.hold("an image file", file.len())?;
+                (file.read_bytes()?, held)
             }
             // Over the size cap: an error, as for the input itself.
             Err(Error::Io(e)) if e.contains("--max-input") => return Err(Error::Io(e)),
@@ -160,15 +161,21 @@ impl<'a, 'i> Reader<'a, 'i> {
             }
         };
         let svg = sniff_svg(&bytes, href.to_ascii_lowercase().ends_with(".svg"));
-        Ok(Some(Source { bytes, svg }))
+        Ok(Some(Source {
+            bytes,
+            svg,
+            _held: held,
+        }))
     }
 
-    /// The bytes of a `data:` URL (after the `data:`), and whether they are SVG.
-    fn data_url(&mut self, rest: &str) -> Option<Source> {
+    /// The bytes of a `data:` URL (after the `data:`), and whether they are SVG; charged
+    /// (as many as the URL's characters, at least what they decode to) before decoding.
+    fn data_url(&mut self, rest: &str) -> Result<Option<Source<'a>>> {
         let Some((meta, data)) = rest.split_once(',') else {
             self.report("image data: URLs without data");
-            return None;
+            return Ok(None);
         };
+        let held = self.budget.hold("an image's data", data.len() as u64)?;
         let mut params = meta.split(';').map(str::trim);
         let mime = params.next().unwrap_or("").to_ascii_lowercase();
         let base64 = params.any(|p| p.eq_ignore_ascii_case("base64"));
@@ -179,14 +186,18 @@ impl<'a, 'i> Reader<'a, 'i> {
         };
         let Some(bytes) = bytes else {
             self.report("image data: URLs that do not decode");
-            return None;
+            return Ok(None);
         };
         let svg = match mime.as_str() {
             "image/svg+xml" => true,
             "image/png" | "image/jpeg" | "image/jpg" | "image/gif" | "image/webp" => false,
             _ => sniff_svg(&bytes, false),
         };
-        Some(Source { bytes, svg })
+        Ok(Some(Source {
+            bytes,
+            svg,
+            _held: held,
+        }))
     }
 
     /// Decode a raster image, charging its tables and decoding buffers first; `None`

@@ -404,6 +404,21 @@ fn a_downscaled_checkerboard_averages_to_its_mean() {
     // Texels are kept to 2⁻¹⁶.
     assert!(worst[0] <= 1e-4 && worst[1] <= 1e-4, "{worst:?}");
     assert!(vs_truth <= 1e-3, "{vs_truth}");
+    // Blended in linear light the mean is half the light, encoded back to sRGB.
+    let linear = RenderOptions {
+        color_space: prefilter::ColorSpace::Linear,
+        ..RenderOptions::default()
+    };
+    let method: prefilter::Method = "exact".parse().unwrap();
+    let img = prefilter::render(&doc.scene, &method, &linear).unwrap();
+    let want = prefilter::linear_to_srgb(0.5);
+    for (x, y) in [(60, 12), (70, 30), (20, 20)] {
+        let p = img.pixel(x, y);
+        assert!(
+            (p[0] - want).abs() < 1e-4 && p[3] == 1.0,
+            "({x}, {y}): {p:?} vs {want}"
+        );
+    }
 }
 
 #[test]

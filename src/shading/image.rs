@@ -35,7 +35,10 @@
 //! `w_Q + 1` (`w_Q` the width of `Q` in texels) over `n` pieces, a relative error of about
 //! `n·ε·(w_Q + 1)·perimeter/|Q|` (ε = 2⁻⁵³): below 10⁻⁹ for a preimage of side 10⁻⁶ texel
 //! and for any downscale. No split of the pixel is needed, rotated and sheared preimages
-//! are exact as well. A pixel whose nearest preimage lies inside one texel takes that texel.
+//! are exact as well. A pixel whose nearest preimage lies inside one texel takes that texel;
+//! one whose bilinear preimage lies inside one dual cell takes the cell's polynomial at the
+//! preimage's mean `α`, `β` and `αβ` (its moments, from the vertices: the same integral in
+//! closed form).
 //!
 //! **Cost.** `O(pieces)` per pixel: the preimage's perimeter in texels plus its rows, about
 //! `2·s` for a downscale by `s` (vertical edges only, when axis-aligned), two or three for
@@ -195,11 +198,14 @@ impl ImageShading {
             poly.v[k] = self.to_texel.transform_point2(DVec2::new(x + dx, y + dy));
         }
         let (lo, hi) = self.paint.region;
-        let poly = poly
-            .cut(|p| p.x - lo.x)
-            .cut(|p| hi.x - p.x)
-            .cut(|p| p.y - lo.y)
-            .cut(|p| hi.y - p.y);
+        let inside = |p: &DVec2| p.cmpge(lo).all() && p.cmple(hi).all();
+        if !poly.v[..4].iter().all(inside) {
+            poly = poly
+                .cut(|p| p.x - lo.x)
+                .cut(|p| hi.x - p.x)
+                .cut(|p| p.y - lo.y)
+                .cut(|p| hi.y - p.y);
+        }
         if poly.n < 3 {
             return [0.0; 4];
         }
@@ -351,9 +357,12 @@ fn nearest(table: &TexelTable, poly: &Polygon) -> [f64; 4] {
 /// The mean of the bilinear reconstruction over `poly` (scaled by 2¹⁶).
 fn bilinear(table: &TexelTable, poly: &Polygon) -> [f64; 4] {
     let (w, h) = (table.width as i64, table.height as i64);
-    let (lo, _) = bounds(poly);
+    let (lo, hi) = bounds(poly);
     // Local origin at the dual-grid line left of and above the polygon.
     let (k0, m0) = ((lo.x - 0.5).floor() as i64, (lo.y - 0.5).floor() as i64);
+    if hi.x <= k0 as f64 + 1.5 && hi.y <= m0 as f64 + 1.5 {
+        return in_one_cell(table, poly, (k0, m0));
+    }
     let origin = DVec2::new(k0 as f64, m0 as f64);
     let reference = k0.clamp(0, w - 1) as u32;
     let last_column = (w - 1) as u32;
@@ -380,6 +389,42 @@ fn bilinear(table: &TexelTable, poly: &Polygon) -> [f64; 4] {
         let qb = q(rb, k, p.x);
         let phi = p.y - (m - m0) as f64 - 0.5;
         std::array::from_fn(|c| qa[c] + phi * (qb[c] - qa[c]))
+    })
+}
+
+/// The mean over `poly`, which lies inside dual cell `(k, m)`, of the bilinear polynomial
+/// there: with `α, β` the position in the cell (0 to 1 between the texel centres `k + ½`
+/// and `k + 1½`, and `m + ½`, `m + 1½`), `f = t₀₀ + α·(t₁₀ − t₀₀) + β·(t₀₁ − t₀₀) +
+/// αβ·(t₁₁ − t₁₀ − t₀₁ + t₀₀)`, whose mean takes the polygon's mean `α`, `β` and `αβ`
+/// (its first and mixed moments, from the vertices).
+fn in_one_cell(table: &TexelTable, poly: &Polygon, (k, m): (i64, i64)) -> [f64; 4] {
+    let (w, h) = (table.width as i64, table.height as i64);
+    let (ka, kb) = (k.clamp(0, w - 1) as u32, (k + 1).clamp(0, w - 1) as u32);
+    let (ma, mb) = (m.clamp(0, h - 1) as u32, (m + 1).clamp(0, h - 1) as u32);
+    let (t00, t10) = (table.texel(ka, ma), table.texel(kb, ma));
+    let (t01, t11) = (table.texel(ka, mb), table.texel(kb, mb));
+    let origin = DVec2::new(k as f64 + 0.5, m as f64 + 0.5);
+    // Σ over edges of the cross product c and the moment terms (Green's theorem).
+    let (mut area, mut sa, mut sb, mut sab) = (0.0, 0.0, 0.0, 0.0);
+    for i in 0..poly.n {
+        let p = poly.v[i] - origin;
+        let q = poly.v[(i + 1) % poly.n] - origin;
+        let c = p.x * q.y - q.x * p.y;
+        area += c;
+        sa += c * (p.x + q.x);
+        sb += c * (p.y + q.y);
+        sab += c * (p.x * q.y + 2.0 * p.x * p.y + 2.0 * q.x * q.y + q.x * p.y);
+    }
+    if area == 0.0 || !area.is_finite() {
+        return [0.0; 4];
+    }
+    // Means: ∫α = Σ/6, ∫β = Σ/6, ∫αβ = Σ/24, over the area Σc/2.
+    let (a, b, ab) = (sa / (3.0 * area), sb / (3.0 * area), sab / (12.0 * area));
+    std::array::from_fn(|c| {
+        t00[c]
+            + a * (t10[c] - t00[c])
+            + b * (t01[c] - t00[c])
+            + ab * (t11[c] - t10[c] - t01[c] + t00[c])
     })
 }
 

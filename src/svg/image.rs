@@ -6,9 +6,10 @@
 //! `--resources DIR`), relative paths resolved under it: the joined path is canonicalised
 //! (symlinks resolved), refused unless it is still inside the canonical directory, and read
 //! as an input file is (a regular file, never a device or FIFO, at most `max_input` bytes,
-//! see [`crate::input::InputFile`]). Absolute paths, `file:` URLs, network URLs and every
-//! other scheme are never read. What is not read is skipped and named once in the
-//! document's warnings; a file over the size cap is an error, as an input over it is.
+//! see [`crate::input::InputFile`]; a component swapped for a symlink between the check
+//! and the open is a race this does not close). Absolute paths, `file:` URLs, network URLs
+//! and every other scheme are never read. What is not read is skipped and named once in
+//! the document's warnings; a file over the size cap is an error, as an input over it is.
 //!
 //! **What is charged.** A raster's size is read from its header first; its texel tables
 //! ([`Texels::table_bytes`], kept with the document) and the transient decoding buffers
@@ -16,11 +17,12 @@
 //! the budget before anything is decoded, and `image::Limits` caps the decoder's own
 //! allocations at the same figure. A decompression bomb (a small file whose header claims
 //! 100000 × 100000 texels) is therefore refused before decoding: exit status 1 with one
-//! `error:` line naming the memory budget. Data that does not decode is skipped with a
-//! warning. An SVG image is parsed by this reader with the same budget, at most
-//! [`MAX_IMAGE_DEPTH`] images deep and [`MAX_NESTED_SVG_TEXT`] bytes of SVG image text over
-//! the whole document (`use` instances parse theirs again), beyond which it is an error.
-//! A raster image shown by several `use` instances is decoded once.
+//! `error:` line naming the memory budget. What reading a header itself may allocate (a
+//! PNG's inflated ICC profile) is capped at 16 MiB and charged. Data that does not decode
+//! is skipped with a warning. An SVG image is parsed by this reader with the same budget,
+//! at most [`MAX_IMAGE_DEPTH`] images deep and [`MAX_NESTED_SVG_TEXT`] bytes of SVG image
+//! text over the whole document (`use` instances parse theirs again), beyond which it is
+//! an error. A raster image shown by several `use` instances is decoded once.
 //!
 //! **Placement** (SVG 2 §5.9, as usvg): the image's own size is its texels, or an SVG
 //! image's width and height; a missing or `auto` `width` or `height` takes it (scaled to
@@ -56,6 +58,8 @@ pub const MAX_DATA_URL_BYTES: usize = 64 << 20;
 pub const MAX_IMAGE_DEPTH: usize = 8;
 /// SVG image text parsed over a whole document, at most (64 MiB).
 pub const MAX_NESTED_SVG_TEXT: u64 = 64 << 20;
+/// What reading a raster's header may allocate, at most (16 MiB).
+const HEADER_BYTES: u64 = 16 << 20;
 /// Bytes a texel may take while it is decoded: the decoder's format (up to four f32
 /// channels) and the RGBA copy.
 const DECODE_BYTES_PER_TEXEL: u64 = 16 + 4;
@@ -204,13 +208,16 @@ impl<'a, 'i> Reader<'a, 'i> {
     /// (reported) for data that is not an image this build decodes.
     fn decode(&mut self, bytes: &[u8]) -> Result<Option<Arc<Texels>>> {
         let reader = || image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format();
-        // The header alone: with no limits, so that the size it claims reaches the budget
-        // (the decoders' default limit would call a large image undecodable); reading a
-        // header allocates no more than the data holds.
+        // The header alone, with what its ancillary data may allocate (a PNG's ICC profile
+        // is inflated while the header is read) capped and charged.
+        let header = self.budget.hold("an image's header", HEADER_BYTES)?;
         let dims = reader().ok().and_then(|mut r| {
-            r.no_limits();
+            let mut limits = image::Limits::default();
+            limits.max_alloc = Some(HEADER_BYTES);
+            r.limits(limits);
             r.into_dimensions().ok()
         });
+        drop(header);
         let Some((w, h)) = dims.filter(|&(w, h)| w > 0 && h > 0) else {
             self.report("image data that does not decode");
             return Ok(None);

@@ -475,6 +475,71 @@ fn svg_images_match_resvg_and_the_same_content_inline() {
     assert_eq!(img.pixel(40, 40), [0.0; 4], "the red square is 9 deep");
 }
 
+/// The image paints of a document's items, with each item's device bounds.
+fn image_items(text: &str) -> Vec<(prefilter::ImageFilter, (glam::DVec2, glam::DVec2))> {
+    let doc = prefilter::svg::parse(text).unwrap();
+    doc.scene
+        .shapes()
+        .iter()
+        .filter_map(|s| match &s.paint {
+            prefilter::Paint::Image(i) => {
+                let (lo, hi) = s.path.bounds().unwrap();
+                let (a, b) = (
+                    s.transform.transform_point2(lo),
+                    s.transform.transform_point2(hi),
+                );
+                Some((i.filter, (a.min(b), a.max(b))))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn sizes_and_rendering_modes_follow_the_attributes() {
+    use prefilter::ImageFilter::{Bilinear, Nearest};
+    let url = data_url(
+        "image/png",
+        &encode(ImageFormat::Png, 16, 8, &blocks(16, 8)),
+    );
+    let at = |attrs: &str| image_items(&svg(100, 100, &format!("<image {attrs} href=\"{url}\"/>")));
+    let rect =
+        |x0: f64, y0: f64, x1: f64, y1: f64| (glam::DVec2::new(x0, y0), glam::DVec2::new(x1, y1));
+    // The image's own size; one side given scales the other; both given, meet in the middle.
+    assert_eq!(at(""), vec![(Bilinear, rect(0.0, 0.0, 16.0, 8.0))]);
+    assert_eq!(
+        at("x=\"2\" width=\"32\""),
+        vec![(Bilinear, rect(2.0, 0.0, 34.0, 16.0))]
+    );
+    assert_eq!(
+        at("height=\"4\" width=\"auto\""),
+        vec![(Bilinear, rect(0.0, 0.0, 8.0, 4.0))]
+    );
+    assert_eq!(
+        at("width=\"32\" height=\"32\""),
+        vec![(Bilinear, rect(0.0, 8.0, 32.0, 24.0))]
+    );
+    // Slice: the drawn rectangle is the viewport.
+    assert_eq!(
+        at("width=\"32\" height=\"32\" preserveAspectRatio=\"xMinYMin slice\""),
+        vec![(Bilinear, rect(0.0, 0.0, 32.0, 32.0))]
+    );
+    // No size, nothing drawn.
+    assert!(at("width=\"0\"").is_empty());
+    // image-rendering: the SVG 1.1 keywords as attributes (CSS's own only in CSS, as usvg),
+    // inherited.
+    assert_eq!(at("image-rendering=\"optimizeSpeed\"")[0].0, Nearest);
+    assert_eq!(at("image-rendering=\"pixelated\"")[0].0, Bilinear);
+    assert_eq!(at("style=\"image-rendering: crisp-edges\"")[0].0, Nearest);
+    assert_eq!(at("image-rendering=\"optimizeQuality\"")[0].0, Bilinear);
+    let inherited = image_items(&svg(
+        100,
+        100,
+        &format!("<g style=\"image-rendering: pixelated\"><image href=\"{url}\"/></g>"),
+    ));
+    assert_eq!(inherited[0].0, Nearest);
+}
+
 // ---------------------------------------------------------------------------------------
 // Through the command line: what is read, and bombs.
 
@@ -543,6 +608,7 @@ fn files_are_read_only_inside_the_resources_directory() {
         format!("file://{}", secret.display()),
         "http://localhost/secret.png".into(),
         "/etc/passwd".into(),
+        "sub%2F..%2F..%2Fsecret.png".into(),
         "missing.png".into(),
     ];
     if cfg!(unix) {

@@ -505,25 +505,20 @@ fn sizes_and_rendering_modes_follow_the_attributes() {
     let at = |attrs: &str| image_items(&svg(100, 100, &format!("<image {attrs} href=\"{url}\"/>")));
     let rect =
         |x0: f64, y0: f64, x1: f64, y1: f64| (glam::DVec2::new(x0, y0), glam::DVec2::new(x1, y1));
-    // The image's own size; one side given scales the other; both given, meet in the middle.
-    assert_eq!(at(""), vec![(Bilinear, rect(0.0, 0.0, 16.0, 8.0))]);
-    assert_eq!(
-        at("x=\"2\" width=\"32\""),
-        vec![(Bilinear, rect(2.0, 0.0, 34.0, 16.0))]
-    );
-    assert_eq!(
-        at("height=\"4\" width=\"auto\""),
-        vec![(Bilinear, rect(0.0, 0.0, 8.0, 4.0))]
-    );
-    assert_eq!(
-        at("width=\"32\" height=\"32\""),
-        vec![(Bilinear, rect(0.0, 8.0, 32.0, 24.0))]
-    );
-    // Slice: the drawn rectangle is the viewport.
-    assert_eq!(
-        at("width=\"32\" height=\"32\" preserveAspectRatio=\"xMinYMin slice\""),
-        vec![(Bilinear, rect(0.0, 0.0, 32.0, 32.0))]
-    );
+    // The image's own size; one side given scales the other; both given, meet in the
+    // middle; slice: the drawn rectangle is the viewport.
+    for (attrs, want) in [
+        ("", rect(0.0, 0.0, 16.0, 8.0)),
+        ("x=\"2\" width=\"32\"", rect(2.0, 0.0, 34.0, 16.0)),
+        ("height=\"4\" width=\"auto\"", rect(0.0, 0.0, 8.0, 4.0)),
+        ("width=\"32\" height=\"32\"", rect(0.0, 8.0, 32.0, 24.0)),
+        (
+            "width=\"32\" height=\"32\" preserveAspectRatio=\"xMinYMin slice\"",
+            rect(0.0, 0.0, 32.0, 32.0),
+        ),
+    ] {
+        assert_eq!(at(attrs), vec![(Bilinear, want)], "{attrs}");
+    }
     // No size, nothing drawn.
     assert!(at("width=\"0\"").is_empty());
     // image-rendering: the SVG 1.1 keywords as attributes (CSS's own only in CSS, as usvg),

@@ -206,7 +206,8 @@ impl ImageShading {
                 .cut(|p| p.y - lo.y)
                 .cut(|p| hi.y - p.y);
         }
-        if poly.n < 3 {
+        // A map so extreme that a corner overflows leaves no finite preimage to average.
+        if poly.n < 3 || !poly.v[..poly.n].iter().all(|p| p.is_finite()) {
             return [0.0; 4];
         }
         let texels = &self.paint.texels;

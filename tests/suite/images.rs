@@ -535,6 +535,41 @@ fn sizes_and_rendering_modes_follow_the_attributes() {
     assert_eq!(inherited[0].0, Nearest);
 }
 
+#[test]
+fn extreme_transforms_draw_without_failing() {
+    // Preimages of 10⁻²⁰⁰ texel and of 10²⁰⁰ texels (cut to the image), and a corner
+    // that overflows: every method finishes, with finite values.
+    let url = data_url("image/png", &encode(ImageFormat::Png, 4, 4, &blocks(4, 4)));
+    for t in [
+        "scale(1e200)",
+        "scale(1e-200)",
+        "matrix(1e300 1e300 -1e300 1e300 0 0)",
+        "translate(-1e300 0)",
+    ] {
+        let doc = prefilter::svg::parse(&svg(
+            32,
+            32,
+            &format!("<image width=\"16\" height=\"16\" transform=\"{t}\" href=\"{url}\"/>"),
+        ))
+        .unwrap();
+        for spec in ["exact", "exact-scene", "abuffer:16:grid", "point"] {
+            let method: prefilter::Method = spec.parse().unwrap();
+            // The scaled ones render; the overflowing ones may be refused (as geometry
+            // that becomes non-finite), never drawn with NaNs.
+            match prefilter::render(&doc.scene, &method, &RenderOptions::default()) {
+                Ok(img) => assert!(
+                    img.data
+                        .iter()
+                        .flatten()
+                        .all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
+                    "{t} {spec}"
+                ),
+                Err(e) => assert!(!t.starts_with("scale"), "{t} {spec}: {e}"),
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Through the command line: what is read, and bombs.
 

@@ -3,14 +3,17 @@
 //!
 //! `tiny-skia` sees exactly the outlines the coverage engines see (curves included, in f32,
 //! which is all tiny-skia takes) in the same paint order with the same group layers, so a
-//! difference between it and `exact` comes from rasterising alone.
+//! difference between it and `exact` comes from rasterising alone (and, for gradients and
+//! images, from tiny-skia's one sample of the paint a pixel where we average it).
 
 use crate::geometry::{flatten, FillRule, Line, LineSink, Path, PathEl};
 use crate::pipeline::{canvas_size, device_outline, display_list, Command, RenderOptions};
-use crate::scene::{BlendMode, Color, MaskKind, Paint, Scene, SpreadMethod};
+use crate::scene::{BlendMode, Color, ImageFilter, MaskKind, Paint, Scene, SpreadMethod, Texels};
 use crate::{ColorSpace, Image};
 use crate::{Error, Result};
 use glam::DVec2;
+use std::collections::HashMap;
+use std::sync::Arc;
 use tiny_skia as sk;
 
 #[cfg(feature = "svg")]
@@ -156,10 +159,10 @@ impl Limits {
 }
 
 /// One draw item ready for tiny-skia: its outline in f32 and its paint.
-struct Item {
+struct Item<'a> {
     path: sk::Path,
     rule: sk::FillRule,
-    paint: sk::Paint<'static>,
+    paint: sk::Paint<'a>,
     /// The pixels its anti-aliased fill may touch, `[x0, x1) × [y0, y1)`, on the canvas.
     pixels: PixelRect,
     /// Whether tiny-skia clips it to the canvas: then it must be drawn untranslated to get
@@ -209,19 +212,61 @@ impl PixelRect {
     }
 }
 
+/// The images of a scene as tiny-skia pixmaps (premultiplied sRGB, 8 bits), one per set of
+/// texels.
+#[derive(Default)]
+struct Textures(HashMap<*const Texels, sk::Pixmap>);
+
+impl Textures {
+    /// The distinct texels of the images `list` draws, and the bytes their pixmaps take.
+    fn needed<'a>(list: &[Command<'a>]) -> (Vec<&'a Arc<Texels>>, u64) {
+        let mut seen = std::collections::HashSet::new();
+        let mut out = Vec::new();
+        for c in list {
+            if let Command::Draw { shape, .. } = c {
+                if let Paint::Image(i) = &shape.paint {
+                    if seen.insert(Arc::as_ptr(&i.texels)) {
+                        out.push(&i.texels);
+                    }
+                }
+            }
+        }
+        let bytes = out
+            .iter()
+            .map(|t| 4 * t.width() as u64 * t.height() as u64)
+            .sum();
+        (out, bytes)
+    }
+
+    /// Their pixmaps.
+    fn new(texels: &[&Arc<Texels>]) -> Textures {
+        let pixmap = |t: &Texels| {
+            let size = sk::IntSize::from_wh(t.width(), t.height())?;
+            sk::Pixmap::from_vec(t.premultiplied_rgba8(), size)
+        };
+        Textures(
+            texels
+                .iter()
+                .filter_map(|t| Some((Arc::as_ptr(t), pixmap(t)?)))
+                .collect(),
+        )
+    }
+}
+
 /// The tiny-skia item for a draw command, or `None` when tiny-skia would draw nothing.
-fn item(
+fn item<'a>(
     shape: &crate::scene::Shape,
     transform: glam::DAffine2,
     tolerance: f64,
     (w, h): (u32, u32),
     space: sk::ColorSpace,
-) -> Option<Item> {
+    textures: &'a Textures,
+) -> Option<Item<'a>> {
     let canvas = DVec2::new(w as f64, h as f64);
     let outline = device_outline(shape, transform, tolerance, canvas);
     let path = to_skia_path(&within_reach(&outline.path, w as f64, h as f64))?;
     let mut paint = sk::Paint {
-        shader: skia_shader(&shape.paint, transform)?,
+        shader: skia_shader(&shape.paint, transform, textures)?,
         ..sk::Paint::default()
     };
     paint.anti_alias = true;
@@ -264,11 +309,35 @@ fn skia_color(c: Color) -> Option<sk::Color> {
 
 /// tiny-skia's shader for `paint` on an item under `transform` (user space to device
 /// pixels): its own gradient shaders, which sample the gradient at each pixel's centre
-/// (interpolated in sRGB, the stops' opacity and the gradient's multiplied in). `None`
-/// when tiny-skia draws nothing with it.
-fn skia_shader(paint: &Paint, transform: glam::DAffine2) -> Option<sk::Shader<'static>> {
+/// (interpolated in sRGB, the stops' opacity and the gradient's multiplied in), and its
+/// pattern shader for an image (one sample of the nearest or bilinear reconstruction at
+/// each pixel's centre, the edge texels padded). `None` when tiny-skia draws nothing with it.
+fn skia_shader<'a>(
+    paint: &Paint,
+    transform: glam::DAffine2,
+    textures: &'a Textures,
+) -> Option<sk::Shader<'a>> {
+    let skia_transform = |m: glam::DAffine2| {
+        let [a, b, c, d, e, f] = m.to_cols_array().map(|v| v as f32);
+        sk::Transform::from_row(a, b, c, d, e, f)
+    };
     let g = match paint {
         Paint::Solid(c) => return Some(sk::Shader::SolidColor(skia_color(*c)?)),
+        Paint::Image(i) => {
+            let pixmap = textures.0.get(&Arc::as_ptr(&i.texels))?;
+            let quality = match i.filter {
+                ImageFilter::Nearest => sk::FilterQuality::Nearest,
+                ImageFilter::Bilinear => sk::FilterQuality::Bilinear,
+            };
+            let ts = skia_transform(transform * i.transform);
+            return Some(sk::Pattern::new(
+                pixmap.as_ref(),
+                sk::SpreadMode::Pad,
+                quality,
+                i.opacity,
+                ts,
+            ));
+        }
         _ => paint.gradient()?,
     };
     let stops: Vec<sk::GradientStop> = g
@@ -284,9 +353,7 @@ fn skia_shader(paint: &Paint, transform: glam::DAffine2) -> Option<sk::Shader<'s
         SpreadMethod::Reflect => sk::SpreadMode::Reflect,
         SpreadMethod::Repeat => sk::SpreadMode::Repeat,
     };
-    let m = transform * g.transform;
-    let [a, b, c, d, e, f] = m.to_cols_array().map(|v| v as f32);
-    let ts = sk::Transform::from_row(a, b, c, d, e, f);
+    let ts = skia_transform(transform * g.transform);
     let pt = |p: glam::DVec2| sk::Point::from_xy(p.x as f32, p.y as f32);
     match paint {
         Paint::LinearGradient(l) => sk::LinearGradient::new(pt(l.p1), pt(l.p2), stops, spread, ts),
@@ -348,19 +415,29 @@ pub fn render_tiny_skia_with(
         ));
     }
     let list = list.commands;
-    let image = |c: &Command| matches!(c, Command::Draw { shape, .. } if matches!(shape.paint, Paint::Image(_)));
-    if list.iter().any(image) {
-        return Err(Error::Method(
-            "tiny-skia: the reference draws no images (use resvg)".into(),
-        ));
-    }
+    let (texels, texture_bytes) = Textures::needed(&list);
+    let base_bytes = base_bytes + texture_bytes;
+    check_bytes(base_bytes, limits, || {
+        format!("a {w} × {h} canvas and {texture_bytes} bytes of images")
+    })?;
+    let textures = Textures::new(&texels);
+    let make = |shape, transform| {
+        item(
+            shape,
+            transform,
+            options.tolerance,
+            (w, h),
+            space,
+            &textures,
+        )
+    };
     let mut i = 0;
     while i < list.len() {
         match list[i] {
             Command::Draw {
                 shape, transform, ..
             } => {
-                if let Some(item) = item(shape, transform, options.tolerance, (w, h), space) {
+                if let Some(item) = make(shape, transform) {
                     fill(&mut base, &item, (0, 0));
                 }
                 i += 1;
@@ -373,7 +450,7 @@ pub fn render_tiny_skia_with(
                     .map(|c| match *c {
                         Command::Draw {
                             shape, transform, ..
-                        } => item(shape, transform, options.tolerance, (w, h), space),
+                        } => make(shape, transform),
                         _ => None,
                     })
                     .collect();

@@ -247,6 +247,12 @@ impl Texels {
         self.opaque
     }
 
+    /// The texels premultiplied in sRGB, 8 bits a channel, row-major (from the sRGB table,
+    /// rounded: within 1/510 of the decoded values).
+    pub fn premultiplied_rgba8(&self) -> Vec<u8> {
+        self.srgb.premultiplied_rgba8()
+    }
+
     /// The table for blending in linear light or in sRGB.
     pub(crate) fn table(&self, linear: bool) -> &TexelTable {
         if linear {

@@ -102,6 +102,18 @@ impl TexelTable {
         }
     }
 
+    /// The texels, premultiplied, 8 bits a channel, row-major.
+    pub fn premultiplied_rgba8(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.width as usize * self.height as usize * 4);
+        for j in 0..self.height {
+            for i in 0..self.width {
+                let t = self.texel(i, j);
+                out.extend(t.map(|v| (v / SCALE * 255.0).round().clamp(0.0, 255.0) as u8));
+            }
+        }
+        out
+    }
+
     /// Bytes a table of a `width × height` image takes.
     pub fn bytes(width: u32, height: u32) -> u64 {
         (width as u64 + 1) * height as u64 * 16

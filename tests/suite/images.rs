@@ -329,6 +329,7 @@ fn every_method_draws_images() {
         "ssaa:4:box",
         "cone",
         "fxaa",
+        "tiny-skia",
     ] {
         let img = common::render_method(&doc.scene, spec);
         let (coarse, fine, max) = compare(&img, &theirs);
@@ -351,19 +352,18 @@ fn every_method_draws_images() {
             "{spec}: {:.3}% off",
             coarse * 100.0
         );
-        // FXAA blends along luminance edges it finds, a smooth image has none.
+        // FXAA blends along luminance edges it finds, a smooth image has none. tiny-skia's
+        // pattern samples the bilinear reconstruction once a pixel, in 8 bits.
+        let bound = if spec == "tiny-skia" {
+            2.0 / 255.0
+        } else {
+            1e-5
+        };
         assert!(
-            interior <= 1e-5,
+            interior <= bound,
             "{spec}: interior differs from exact by {interior}"
         );
     }
-    let refused = prefilter::render(
-        &doc.scene,
-        &"tiny-skia".parse().unwrap(),
-        &RenderOptions::default(),
-    );
-    let e = refused.expect_err("tiny-skia draws no images").to_string();
-    assert!(e.contains("draws no images"), "{e}");
 }
 
 #[test]

@@ -123,6 +123,29 @@ fn inside(rule: FillRule, w: i32) -> bool {
 
 /// The truth at pixel centre `c`.
 fn truth(shape: &Shape, f: F, c: DVec2) -> f64 {
+    truth_on(shape, f, c, None)
+}
+
+/// The truth at pixel centre `c` of the shape clipped to the canvas `[0, w] × [0, h]`
+/// (when given) over the filter's mass on the canvas: each ray is cut where it leaves the
+/// canvas (which is convex and holds `c`).
+fn truth_on(shape: &Shape, f: F, c: DVec2, canvas: Option<(f64, f64)>) -> f64 {
+    let exit = |d: DVec2| {
+        let Some((w, h)) = canvas else {
+            return f64::INFINITY;
+        };
+        let side = |p: f64, v: f64, hi: f64| {
+            if v > 0.0 {
+                (hi - p) / v
+            } else if v < 0.0 {
+                -p / v
+            } else {
+                f64::INFINITY
+            }
+        };
+        side(c.x, d.x, w).min(side(c.y, d.y, h))
+    };
+    let mut mass = 0.0;
     let r = f.radius();
     let w0 = match shape {
         Shape::Polygons(cs, _) => winding(cs, c),
@@ -133,6 +156,9 @@ fn truth(shape: &Shape, f: F, c: DVec2) -> f64 {
     for k in 0..RAYS {
         let th = 2.0 * PI * (k as f64 + 0.5) / RAYS as f64;
         let d = DVec2::new(th.cos(), th.sin());
+        let limit = exit(d);
+        let f = Clipped(f, limit);
+        mass += f.k(r);
         let mut along = 0.0;
         match shape {
             Shape::Polygons(cs, rule) => {
@@ -206,7 +232,20 @@ fn truth(shape: &Shape, f: F, c: DVec2) -> f64 {
         }
         total += along;
     }
-    total * 2.0 * PI / RAYS as f64
+    match canvas {
+        Some(_) => total / mass,
+        None => total * 2.0 * PI / RAYS as f64,
+    }
+}
+
+/// The filter's `K` with the ray cut at `limit`.
+#[derive(Clone, Copy)]
+struct Clipped(F, f64);
+
+impl Clipped {
+    fn k(self, s: f64) -> f64 {
+        self.0.k(s.min(self.1))
+    }
 }
 
 fn centre(i: usize, w: u32) -> DVec2 {
@@ -394,6 +433,44 @@ fn lines_at_100_angles_widths_caps_and_ends() {
         max_err = max_err.max(e);
     }
     eprintln!("lines: max error {max_err:.2e}");
+}
+
+#[test]
+fn lines_across_the_canvas_border() {
+    // Lines of every cap and width crossing a side or a corner of the canvas (or ending
+    // just inside it): every pixel against the truth clipped to the canvas.
+    let (w, h) = (24, 20);
+    let mut max_err: f64 = 0.0;
+    let widths = [0.2, 0.8, 1.0, 2.5, 6.0];
+    let caps = [LineCap::Butt, LineCap::Square, LineCap::Round];
+    let ends = [
+        (DVec2::new(-3.0, 4.3), DVec2::new(9.1, 11.7)),
+        (DVec2::new(21.3, 17.9), DVec2::new(26.5, 23.2)),
+        (DVec2::new(12.2, 0.4), DVec2::new(17.7, 0.9)),
+        (DVec2::new(0.6, 19.2), DVec2::new(8.0, 14.1)),
+        (DVec2::new(5.5, -2.0), DVec2::new(5.9, 25.0)),
+    ];
+    for k in 0..45 {
+        let (p0, p1) = ends[k % ends.len()];
+        let width = widths[(k / 3) % widths.len()];
+        let cap = caps[k % 3];
+        let got = primitive(Primitive::Line { p0, p1, width, cap }, w, h);
+        let shape = line_shape(p0, p1, width, cap);
+        for (i, &g) in got.iter().enumerate() {
+            let c = centre(i, w);
+            if g == 0.0 && !near_nonzero(&got, i, w) {
+                continue;
+            }
+            let want = truth_on(&shape, F::Cone, c, Some((w as f64, h as f64)));
+            let e = (g - want).abs();
+            assert!(
+                e <= BOUND,
+                "line {k} width {width} {cap:?}: error {e} at pixel {i}"
+            );
+            max_err = max_err.max(e);
+        }
+    }
+    eprintln!("lines across the border: max error {max_err:.2e}");
 }
 
 #[test]

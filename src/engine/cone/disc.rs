@@ -76,8 +76,21 @@ impl DiscTable {
         if radius < MIN_TABLE_RADIUS {
             return disc_integral(self.filter, c, q, radius, breaks);
         }
-        let g = radius / (1.0 + radius);
-        self.grid.at(x, g)
+        self.table(x, radius)
+    }
+
+    /// The table's value for a disc of radius `radius ≥` [`MIN_TABLE_RADIUS`] whose circle
+    /// is at signed distance `x` from the evaluation point (negative: the point inside).
+    #[inline]
+    pub fn table(&self, x: f64, radius: f64) -> f64 {
+        let r = self.filter.radius();
+        if x >= r {
+            0.0
+        } else if x <= -r {
+            1.0
+        } else {
+            self.grid.at(x, radius / (1.0 + radius))
+        }
     }
 
     /// Size in bytes.

@@ -177,10 +177,90 @@ impl EdgeTable {
         h.copysign(t)
     }
 
+    /// `∫ f` over the convex polygon `poly` (either orientation, coordinates relative to
+    /// the evaluation point, which must not lie on its boundary): the winding number at
+    /// the point plus, for every edge, the mass beyond it over the edge's angular extent,
+    /// `Σₑ σₑ |H(dₑ, t_b) − H(dₑ, t_a)|` with `σₑ = −1` where walking away from the point
+    /// leaves the polygon across `e` and `+1` where it enters (Feibush, Levoy & Cook 1980;
+    /// a ray meets a convex polygon in one interval, so winding and indicator agree).
+    /// The error is the table's, two lookups per edge within the radius.
+    pub fn convex(&self, poly: &[DVec2]) -> f64 {
+        let n = poly.len();
+        let area2: f64 = (0..n).map(|k| poly[k].perp_dot(poly[(k + 1) % n])).sum();
+        if area2 == 0.0 {
+            return 0.0;
+        }
+        let (mut inside, mut beyond) = (true, 0.0);
+        for k in 0..n {
+            let (p0, p1) = (poly[k], poly[(k + 1) % n]);
+            let e = p1 - p0;
+            // The point on the polygon's side of e: cross(e, 0 − p0) has the area's sign.
+            let left = (e.perp_dot(-p0) * area2) > 0.0;
+            inside &= left;
+            let len = e.length();
+            if len == 0.0 {
+                continue;
+            }
+            let u = e / len;
+            let d = u.perp_dot(p0).abs();
+            if d >= self.radius {
+                continue;
+            }
+            let dh = (self.beyond_along(d, p1.dot(u)) - self.beyond_along(d, p0.dot(u))).abs();
+            beyond += if left { -dh } else { dh };
+        }
+        inside as u32 as f64 + beyond
+    }
+
     /// Size in bytes (both halves).
     pub fn bytes(&self) -> usize {
         self.near.bytes() + self.far.bytes()
     }
+}
+
+/// The convex polygon `poly` clipped to the sides of the canvas `[0, w] × [0, h]` that come
+/// within `r` of `c` (Sutherland–Hodgman; a quadrilateral gains at most one vertex per
+/// side), into `out`, relative to `c`; its vertex count.
+pub fn clip_to_canvas(
+    poly: &[DVec2; 4],
+    c: DVec2,
+    (w, h, r): (f64, f64, f64),
+    out: &mut [DVec2; 8],
+) -> usize {
+    let mut a = [DVec2::ZERO; 8];
+    for (o, p) in a.iter_mut().zip(poly) {
+        *o = *p - c;
+    }
+    let mut n = 4;
+    // Sides as (normal, offset) in coordinates relative to c: inside where p·normal ≤ k.
+    let sides = [
+        (c.x - r < 0.0, DVec2::NEG_X, c.x),
+        (c.x + r > w, DVec2::X, w - c.x),
+        (c.y - r < 0.0, DVec2::NEG_Y, c.y),
+        (c.y + r > h, DVec2::Y, h - c.y),
+    ];
+    for (near, normal, k) in sides {
+        if !near || n == 0 {
+            continue;
+        }
+        let mut m = 0;
+        for i in 0..n {
+            let (p, q) = (a[i], a[(i + 1) % n]);
+            let (dp, dq) = (p.dot(normal) - k, q.dot(normal) - k);
+            if dp <= 0.0 {
+                out[m] = p;
+                m += 1;
+            }
+            if (dp < 0.0 && dq > 0.0) || (dp > 0.0 && dq < 0.0) {
+                out[m] = p + (q - p) * (dp / (dp - dq));
+                m += 1;
+            }
+        }
+        a[..m].copy_from_slice(&out[..m]);
+        n = m;
+    }
+    out[..n].copy_from_slice(&a[..n]);
+    n
 }
 
 /// `atan2(y, x)` for `y, x ≥ 0` (not both 0), error below 2e-8 rad: the range is folded

@@ -105,6 +105,14 @@ pub(crate) const GL16: [(f64, f64); 8] = [
     (0.989_400_934_991_649_9, 0.027_152_459_411_754_1),
 ];
 
+/// Gauss–Legendre nodes and weights on `[−1, 1]`, 8 points (exact for degree 15).
+pub(crate) const GL8: [(f64, f64); 4] = [
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (0.796_666_477_413_626_7, 0.222_381_034_453_374_5),
+    (0.960_289_856_497_536_3, 0.101_228_536_290_376_3),
+];
+
 /// `∫_a^b g` by 16-point Gauss–Legendre (exact for polynomials of degree 31): for building
 /// tables from smooth pieces.
 pub(crate) fn gauss_legendre(a: f64, b: f64, mut g: impl FnMut(f64) -> f64) -> f64 {

@@ -22,12 +22,20 @@
 //! rectangles ([`crate::geometry::Primitive::Rect`]) come from the same two tables. Round
 //! caps add the outer half-discs, disjoint from the body: where a pixel's filter reaches
 //! one, its mass is a 1-D integral of the cone's closed-form chords ([`cone_half_disc`]; a
-//! half-disc has three parameters, too many for a table within budget). Pixels whose filter
-//! reaches past the canvas border are integrated over shape ∩ canvas by [`super::rays`]
-//! (the capsule is convex: every ray meets it in one interval) and divided by the filter's
-//! mass on the canvas, as in [`super::edge`]. Cone only: the tables are built for radius 1.
+//! half-disc has three parameters, too many for a table within budget), or the disc
+//! table's value where the filter lies wholly beyond the cap's diameter
+//! ([`cap_half_disc`]). Pixels whose filter reaches past the canvas border get the integral
+//! over shape ∩ canvas divided by the filter's mass on the canvas, as in [`super::edge`]:
+//! the body clipped to the canvas is a convex polygon, summed edge by edge from the edge
+//! table ([`EdgeTable::convex`]); where the filter also reaches a round cap, the capsule ∩
+//! canvas is integrated by [`super::rays`] (the capsule is convex: every ray meets it in
+//! one interval). Cone only: the tables are built for radius 1.
 
-use super::filter::{cone_half_plane, gauss_legendre, Radial};
+use super::disc::{DiscTable, MIN_TABLE_RADIUS};
+use super::edge::{clip_to_canvas, EdgeTable, NUDGE};
+#[cfg(test)]
+use super::filter::GL16;
+use super::filter::{cone_half_plane, gauss_legendre, Radial, GL8};
 use super::rays::{self, hull, meet, ray_disc, ray_slab, EMPTY};
 use super::table::{Table1, Table2};
 use crate::coverage::{Cell, Coverage, Span};
@@ -113,10 +121,11 @@ pub fn cone_quadrant(x: f64, y: f64) -> f64 {
 ///
 /// `∫_{a} ∫_{b} f = ∫ chord(a) da`, the chord of the cone along `a = const` in closed form
 /// ([`cone_chord_primitive`], clipped to the cap and the filter's unit circle); the outer
-/// integral by 16-point Gauss–Legendre on the pieces between its kinks (the crossings of the
-/// cap's circle with the filter's, the line through the centre), after `a = a₀ + (a₁ − a₀)(3τ² − 2τ³)` to smooth the
-/// square-root ends.
-pub fn cone_half_disc(sc: f64, tc: f64, h: f64) -> f64 {
+/// integral by the Gauss–Legendre rule `nodes` (its positive nodes and their weights, as
+/// [`super::filter::GL16`]) on the pieces between its kinks (the crossings of the cap's
+/// circle with the filter's, the line through the centre), after
+/// `a = a₀ + (a₁ − a₀)(3τ² − 2τ³)` to smooth the square-root ends.
+pub fn cone_half_disc(sc: f64, tc: f64, h: f64, nodes: &[(f64, f64)]) -> f64 {
     let (lo, hi) = ((sc - 1.0).max(0.0), (sc + 1.0).min(h));
     // Nothing when the filter's disc misses the cap's strip or its disc.
     if lo >= hi || sc * sc + tc * tc >= (h + 1.0) * (h + 1.0) {
@@ -153,7 +162,7 @@ pub fn cone_half_disc(sc: f64, tc: f64, h: f64) -> f64 {
         if len <= 0.0 {
             continue;
         }
-        for &(x, wt) in &super::filter::GL16 {
+        for &(x, wt) in nodes {
             for tau in [0.5 - 0.5 * x, 0.5 + 0.5 * x] {
                 let a = a0 + len * tau * tau * (3.0 - 2.0 * tau);
                 total += 0.5 * wt * 6.0 * len * tau * (1.0 - tau) * chord(a);
@@ -161,6 +170,21 @@ pub fn cone_half_disc(sc: f64, tc: f64, h: f64) -> f64 {
         }
     }
     total
+}
+
+/// [`cone_half_disc`] as lines draw it: where the filter lies wholly beyond the cap's
+/// diameter (`sc ≥ 1`) the half-disc is the whole disc, from the disc table (radii ≥ 1 px,
+/// error 6.3e-5); elsewhere the chords by 8-point Gauss–Legendre (3.4e-5 from 16
+/// points) ([`tests::cap_half_disc_against_16_points`]).
+#[inline]
+pub fn cap_half_disc(disc: &DiscTable, sc: f64, tc: f64, h: f64) -> f64 {
+    if sc <= -1.0 {
+        return 0.0;
+    }
+    if sc >= 1.0 && h >= MIN_TABLE_RADIUS {
+        return disc.table((sc * sc + tc * tc).sqrt() - h, h);
+    }
+    cone_half_disc(sc, tc, h, &GL8)
 }
 
 /// The line tables of the cone (see the module documentation).
@@ -304,15 +328,20 @@ impl Band {
     }
 
     /// Break angles of the band (corners, caps) and of its meeting with the canvas sides.
-    fn breaks(&self, c: DVec2, canvas: Option<(f64, f64)>, out: &mut Vec<f64>) {
-        out.clear();
-        let corners = [
+    /// The corners of the body (without round caps), in order round it.
+    fn corners(&self) -> [DVec2; 4] {
+        [
             (self.s.0, self.t.0),
             (self.s.1, self.t.0),
             (self.s.1, self.t.1),
             (self.s.0, self.t.1),
         ]
-        .map(|(s, t)| self.o + s * self.u + t * self.n);
+        .map(|(s, t)| self.o + s * self.u + t * self.n)
+    }
+
+    fn breaks(&self, c: DVec2, canvas: Option<(f64, f64)>, out: &mut Vec<f64>) {
+        out.clear();
+        let corners = self.corners();
         // Corners beyond the filter's radius are no breaks (rays are clamped there).
         out.extend(
             corners
@@ -356,10 +385,19 @@ impl Band {
         }
     }
 
+    /// `∫ f` over the band (with its caps) clipped to the canvas `[0, w] × [0, h]`, around
+    /// `c`, by polar quadrature.
+    fn on_canvas(&self, c: DVec2, (w, h): (f64, f64), breaks: &mut Vec<f64>) -> f64 {
+        self.breaks(c, Some((w, h)), breaks);
+        rays::integrate(Radial::Cone, breaks, |d| {
+            [meet(self.ray(c, d), rays::canvas_ray(c, d, w, h)), EMPTY]
+        })
+    }
+
     /// Draw the band into `out` for `rows` of a `width × height` canvas.
     pub fn draw(
         &self,
-        tables: &LineTables,
+        (tables, disc, edge): (&LineTables, &DiscTable, &EdgeTable),
         width: u32,
         height: u32,
         rows: std::ops::Range<u32>,
@@ -417,25 +455,27 @@ impl Band {
                 }
                 let c = DVec2::new(x as f64 + 0.5, yc);
                 let border = c.x - r < 0.0 || c.x + r > w || c.y - r < 0.0 || c.y + r > h;
-                let v = if border {
-                    self.breaks(c, Some((w, h)), breaks);
-                    let num = rays::integrate(Radial::Cone, breaks, |d| {
-                        [meet(self.ray(c, d), rays::canvas_ray(c, d, w, h)), EMPTY]
-                    });
+                let rel = c - self.o;
+                let (s, tt) = (rel.dot(self.u), rel.dot(self.n));
+                // Whether the filter reaches a round cap.
+                let caps = self.round && (s - r < 0.0 || s + r > self.len);
+                let v = if border && !caps {
+                    // The body clipped to the canvas, a convex polygon, by the edge table.
+                    let mut clipped = [DVec2::ZERO; 8];
+                    let m = clip_to_canvas(&self.corners(), c + NUDGE, (w, h, r), &mut clipped);
+                    edge.convex(&clipped[..m]) / tables.canvas_mass(c, w, h)
+                } else if border {
+                    let num = self.on_canvas(c, (w, h), breaks);
                     num / tables.canvas_mass(c, w, h)
+                } else if caps {
+                    // Body from the corner table, plus the outer half-discs of the caps.
+                    let hw = 0.5 * (t.1 - t.0);
+                    let tm = tt - 0.5 * (t.0 + t.1);
+                    tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
+                        + cap_half_disc(disc, s - self.len, tm, hw)
+                        + cap_half_disc(disc, -s, tm, hw)
                 } else {
-                    let v = c - self.o;
-                    let (s, tt) = (v.dot(self.u), v.dot(self.n));
-                    if self.round && (s - r < 0.0 || s + r > self.len) {
-                        // Body from the corner table, plus the outer half-discs of the caps.
-                        let hw = 0.5 * (t.1 - t.0);
-                        let tm = tt - 0.5 * (t.0 + t.1);
-                        tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
-                            + cone_half_disc(s - self.len, tm, hw)
-                            + cone_half_disc(-s, tm, hw)
-                    } else {
-                        tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
-                    }
+                    tables.rect(self.s.0 - s, self.s.1 - s, t.0 - tt, t.1 - tt)
                 };
                 if v > 0.0 {
                     out.cells.push(Cell {
@@ -476,6 +516,87 @@ impl Band {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn border_pixels_of_bands_against_quadrature() {
+        // Lines of every cap across a side and a corner of a 20 × 16 canvas: each pixel
+        // whose filter reaches past the border (the body clipped to the canvas by the edge
+        // table, or polar quadrature near round caps) against polar quadrature of the band
+        // clipped to the canvas, over the canvas's mass.
+        let (w, h) = (20, 16);
+        let (line, disc, edge) = (
+            LineTables::new(),
+            DiscTable::new(Radial::Cone),
+            EdgeTable::new(Radial::Cone),
+        );
+        let (mut b, mut out) = (Vec::new(), Coverage::default());
+        let (mut worst, mut seen): (f64, usize) = (0.0, 0);
+        for k in 0..48 {
+            let a = std::f64::consts::TAU * k as f64 / 48.0 + 0.07;
+            let u = DVec2::new(a.cos(), a.sin());
+            let half = [0.06, 0.2, 0.5, 1.3, 3.5][k % 5];
+            let o = [
+                DVec2::new(0.3, 8.2),
+                DVec2::new(19.4, 15.1),
+                DVec2::new(9.7, 0.8),
+            ][k % 3];
+            let len = [0.0, 0.7, 2.4, 9.0, 30.0][k % 5];
+            for (s, round) in [
+                ((0.0, len), false),
+                ((-half, len + half), false),
+                ((0.0, len), true),
+            ] {
+                let band = Band {
+                    o: o - 0.5 * len * u,
+                    u,
+                    n: DVec2::new(-u.y, u.x),
+                    s,
+                    t: (-half, half),
+                    round,
+                    len,
+                };
+                out.clear();
+                band.draw((&line, &disc, &edge), w, h, 0..h, &mut b, &mut out);
+                let got = out.to_dense(w, h);
+                for (i, &g) in got.iter().enumerate() {
+                    let (x, y) = (i as u32 % w, i as u32 / w);
+                    if x > 0 && y > 0 && x + 1 < w && y + 1 < h {
+                        continue;
+                    }
+                    let c = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
+                    let (fw, fh) = (w as f64, h as f64);
+                    let want = band.on_canvas(c, (fw, fh), &mut b) / line.canvas_mass(c, fw, fh);
+                    worst = worst.max((g - want).abs());
+                    seen += (want > 1e-3) as usize;
+                }
+            }
+        }
+        eprintln!("bands at the border ({seen} pixels): max error {worst:.2e}");
+        assert!(seen > 800 && worst < 2e-4, "{seen} pixels, error {worst}");
+    }
+
+    #[test]
+    fn cap_half_disc_against_16_points() {
+        // The caps as lines draw them (disc table beyond the diameter, 8 points elsewhere)
+        // against 16-point quadrature of the chords, over cap radii 0.05 to 24 px and
+        // every centre within the filter's reach of the half-disc.
+        let disc = DiscTable::new(Radial::Cone);
+        let mut worst: f64 = 0.0;
+        for hi in 0..40 {
+            let h = 0.05 * 1.17f64.powi(hi);
+            for i in 0..61 {
+                let sc = -1.1 + (h + 2.2) * (i as f64 + 0.37) / 61.0;
+                for j in 0..43 {
+                    let tc = (h + 1.1) * (2.0 * (j as f64 + 0.19) / 43.0 - 1.0);
+                    let e =
+                        (cap_half_disc(&disc, sc, tc, h) - cone_half_disc(sc, tc, h, &GL16)).abs();
+                    worst = worst.max(e);
+                }
+            }
+        }
+        eprintln!("round caps: max error {worst:.2e} against 16 points");
+        assert!(worst < 1e-4, "round cap error {worst}");
+    }
 
     #[test]
     fn line_tables_error_and_size() {

@@ -394,7 +394,14 @@ impl CoverageEngine for ConeEngine {
                     round,
                     len,
                 };
-                band.draw(&t.line, w, h, region.rows.clone(), &mut self.breaks, out);
+                band.draw(
+                    (&t.line, &t.disc, &t.edge),
+                    w,
+                    h,
+                    region.rows.clone(),
+                    &mut self.breaks,
+                    out,
+                );
             }
         }
     }

@@ -60,19 +60,51 @@ pub struct Table2 {
 
 impl Table2 {
     /// Sample `f` on the grid; `f` is given a whole row `y_j` at a time (`row(y, xs, out)`
-    /// fills `out[i] = f(xs[i], y)`), so a builder can integrate along the row once.
+    /// fills `out[i] = f(xs[i], y)`), so a builder can integrate along the row once. The
+    /// rows are shared out among a few scoped threads (plain threads, not rayon's pool, so
+    /// that building a table inside a lazy initialiser never waits on work that needs the
+    /// same table); a row's values do not depend on the thread.
     pub fn new(
         (x0, x1, nx): (f64, f64, usize),
         (y0, y1, ny): (f64, f64, usize),
-        mut row: impl FnMut(f64, &[f64], &mut [f64]),
+        row: impl Fn(f64, &[f64], &mut [f64]) + Sync,
     ) -> Self {
         let (hx, hy) = ((x1 - x0) / (nx - 1) as f64, (y1 - y0) / (ny - 1) as f64);
         let xs: Vec<f64> = (0..nx).map(|i| x0 + hx * i as f64).collect();
-        let mut out = vec![0.0; nx];
-        let mut values = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            row(y0 + hy * j as f64, &xs, &mut out);
-            values.extend(out.iter().map(|&v| v as f32));
+        let mut values = vec![0.0f32; nx * ny];
+        // Rows j0.. into `chunk`.
+        let build = |j0: usize, chunk: &mut [f32]| {
+            let mut out = vec![0.0; nx];
+            for (k, values) in chunk.chunks_mut(nx).enumerate() {
+                row(y0 + hy * (j0 + k) as f64, &xs, &mut out);
+                for (v, &o) in values.iter_mut().zip(&out) {
+                    *v = o as f32;
+                }
+            }
+        };
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+        let per = ny.div_ceil(threads);
+        let mut unstarted = Vec::new();
+        std::thread::scope(|scope| {
+            let mut chunks = values.chunks_mut(per * nx).enumerate();
+            let first = chunks.next();
+            for (i, chunk) in chunks {
+                let build = &build;
+                let spawned =
+                    std::thread::Builder::new().spawn_scoped(scope, move || build(i * per, chunk));
+                if spawned.is_err() {
+                    unstarted.push(i);
+                }
+            }
+            if let Some((_, chunk)) = first {
+                build(0, chunk);
+            }
+        });
+        // The rows of a thread that could not be started, built here.
+        for i in unstarted {
+            let start = i * per * nx;
+            let end = (start + per * nx).min(values.len());
+            build(i * per, &mut values[start..end]);
         }
         Table2 {
             x0,

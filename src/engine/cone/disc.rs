@@ -76,20 +76,27 @@ impl DiscTable {
         if radius < MIN_TABLE_RADIUS {
             return disc_integral(self.filter, c, q, radius, breaks);
         }
-        self.table(x, radius)
+        self.table(x, Self::g(radius))
     }
 
-    /// The table's value for a disc of radius `radius ≥` [`MIN_TABLE_RADIUS`] whose circle
-    /// is at signed distance `x` from the evaluation point (negative: the point inside).
+    /// The table's second index `g = ρ_d / (1 + ρ_d)` of a disc of radius `ρ_d`.
     #[inline]
-    pub fn table(&self, x: f64, radius: f64) -> f64 {
+    pub fn g(radius: f64) -> f64 {
+        radius / (1.0 + radius)
+    }
+
+    /// The table's value for a disc of radius `ρ_d ≥` [`MIN_TABLE_RADIUS`] (given by its
+    /// [`DiscTable::g`]) whose circle is at signed distance `x` from the evaluation point
+    /// (negative: the point inside).
+    #[inline]
+    pub fn table(&self, x: f64, g: f64) -> f64 {
         let r = self.filter.radius();
         if x >= r {
             0.0
         } else if x <= -r {
             1.0
         } else {
-            self.grid.at(x, radius / (1.0 + radius))
+            self.grid.at(x, g)
         }
     }
 

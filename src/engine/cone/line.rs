@@ -182,7 +182,7 @@ pub fn cap_half_disc(disc: &DiscTable, sc: f64, tc: f64, h: f64) -> f64 {
         return 0.0;
     }
     if sc >= 1.0 && h >= MIN_TABLE_RADIUS {
-        return disc.table((sc * sc + tc * tc).sqrt() - h, h);
+        return disc.table((sc * sc + tc * tc).sqrt() - h, DiscTable::g(h));
     }
     cone_half_disc(sc, tc, h, &GL8)
 }
@@ -370,7 +370,7 @@ impl Band {
         ];
         for (n, k) in sides {
             if self.round {
-                rays::line_breaks(c, n, k, &caps, out);
+                rays::line_breaks(c, (n, k), &caps, 1.0, out);
             }
             for i in 0..4 {
                 let (a, b) = (corners[i], corners[(i + 1) % 4]);

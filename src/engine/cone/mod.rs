@@ -218,6 +218,7 @@ impl ConeEngine {
         out: &mut Coverage,
     ) {
         let r = 1.0;
+        let g = (DiscTable::g(outer), DiscTable::g(inner));
         let (w, h) = (region.width as f64, region.height as f64);
         let first = ((q.y - outer - r - 0.5).floor().max(0.0) as u32).max(region.rows.start);
         let last = ((q.y + outer + r + 0.5).ceil().max(0.0) as u32)
@@ -288,7 +289,7 @@ impl ConeEngine {
                         (DVec2::Y, 0.0),
                         (DVec2::Y, h),
                     ] {
-                        rays::line_breaks(c, n, k, &circles, b);
+                        rays::line_breaks(c, (n, k), &circles, r, b);
                     }
                     let num = rays::integrate(Radial::Cone, b, |d| {
                         let [i0, i1] = disc::ray_ring(c, d, q, inner, outer);
@@ -297,12 +298,17 @@ impl ConeEngine {
                     });
                     num / t.line.canvas_mass(c, w, h)
                 } else {
-                    let o = t.disc.disc(c, q, outer, &mut self.breaks);
-                    let i = if inner > 0.0 {
-                        t.disc.disc(c, q, inner, &mut self.breaks)
-                    } else {
-                        0.0
+                    // Both circles from the one distance, the tables' `g` once per circle.
+                    let dist = (c - q).length();
+                    let mut value = |radius: f64, g: f64| {
+                        if radius >= disc::MIN_TABLE_RADIUS {
+                            t.disc.table(dist - radius, g)
+                        } else {
+                            t.disc.disc(c, q, radius, &mut self.breaks)
+                        }
                     };
+                    let o = value(outer, g.0);
+                    let i = if inner > 0.0 { value(inner, g.1) } else { 0.0 };
                     o - i
                 };
                 if v > 0.0 {

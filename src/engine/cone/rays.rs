@@ -228,16 +228,27 @@ pub fn canvas_ray(c: DVec2, d: DVec2, w: f64, h: f64) -> Interval {
     )
 }
 
-/// Break angles where the line `p·n = k` (unit `n`) meets the circle `(q, r)` and the
-/// filter's circle of radius `big` around `c`.
-pub fn line_breaks(c: DVec2, n: DVec2, k: f64, circles: &[(DVec2, f64)], out: &mut Vec<f64>) {
+/// Break angles where the line `p·n = k` (unit `n`) meets the circles `(q, r)`, the
+/// meetings within the filter's circle of radius `big` around `c` (rays beyond it are
+/// clamped: no kink there).
+pub fn line_breaks(
+    c: DVec2,
+    (n, k): (DVec2, f64),
+    circles: &[(DVec2, f64)],
+    big: f64,
+    out: &mut Vec<f64>,
+) {
     let along = DVec2::new(-n.y, n.x);
     for &(q, r) in circles {
         let dist = q.dot(n) - k;
         if dist.abs() < r {
             let s = (r * r - dist * dist).sqrt();
             let foot = q - dist * n;
-            out.extend([angle(c, foot + s * along), angle(c, foot - s * along)]);
+            for p in [foot + s * along, foot - s * along] {
+                if (p - c).length_squared() < big * big {
+                    out.push(angle(c, p));
+                }
+            }
         }
     }
 }

@@ -256,7 +256,20 @@ impl LineTables {
         if y0 <= -1.0 && y1 >= 1.0 {
             return self.half_plane(x0) - self.half_plane(x1);
         }
-        let c = |x: f64, y: f64| self.corner.at(x.clamp(-1.0, 1.0), y.clamp(-1.0, 1.0));
+        // C(x, y): 0 beyond the filter in either direction, the half-plane table where the
+        // quadrant holds the filter's whole extent in one direction, the corner table
+        // otherwise (a butt end of a thin line reads it twice, not four times).
+        let c = |x: f64, y: f64| {
+            if x >= 1.0 || y >= 1.0 {
+                0.0
+            } else if x <= -1.0 {
+                self.half_plane(y)
+            } else if y <= -1.0 {
+                self.half_plane(x)
+            } else {
+                self.corner.at(x, y)
+            }
+        };
         c(x0, y0) - c(x1, y0) - c(x0, y1) + c(x1, y1)
     }
 

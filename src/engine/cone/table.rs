@@ -8,7 +8,21 @@ pub struct Table1 {
     lo: f64,
     /// `(n − 1) / (hi − lo)`.
     scale: f64,
+    /// The largest grid coordinate read, just below the last node.
+    top: f64,
     values: Vec<f32>,
+}
+
+/// `p` clamped to `[0, top]`, NaN to 0: two comparisons, each one `maxsd`/`minsd` (the
+/// library's `max`/`min` add NaN handling that the first comparison already gives).
+#[inline(always)]
+fn clamp_index(p: f64, top: f64) -> f64 {
+    let p = if p > 0.0 { p } else { 0.0 };
+    if p < top {
+        p
+    } else {
+        top
+    }
 }
 
 impl Table1 {
@@ -18,6 +32,7 @@ impl Table1 {
         Table1 {
             lo,
             scale: 1.0 / step,
+            top: (n - 1) as f64 - 1e-9,
             values: (0..n).map(|i| f(lo + step * i as f64) as f32).collect(),
         }
     }
@@ -25,12 +40,9 @@ impl Table1 {
     /// The interpolated value at `x`.
     #[inline]
     pub fn at(&self, x: f64) -> f64 {
-        let last = self.values.len() - 1;
-        // `max`/`min` map NaN to the first entry; the cap just below `last` keeps
+        // NaN goes to the first entry; the cap just below the last node keeps
         // `i ≤ last − 1` without a second clamp (the weight `t` then stops 1e-9 short of 1).
-        let p = ((x - self.lo) * self.scale)
-            .max(0.0)
-            .min(last as f64 - 1e-9);
+        let p = clamp_index((x - self.lo) * self.scale, self.top);
         // (`as i32` is one conversion instruction; `p` lies in `[0, last)`.)
         let i = p as i32 as usize;
         let t = p - i as f64;
@@ -53,7 +65,8 @@ pub struct Table2 {
     sx: f64,
     sy: f64,
     nx: usize,
-    ny: usize,
+    /// The largest grid coordinates read, just below the last nodes.
+    top: (f64, f64),
     /// Row-major, `y` major: `values[j * nx + i] = f(x_i, y_j)`.
     values: Vec<f32>,
 }
@@ -112,7 +125,7 @@ impl Table2 {
             sx: 1.0 / hx,
             sy: 1.0 / hy,
             nx,
-            ny,
+            top: ((nx - 1) as f64 - 1e-9, (ny - 1) as f64 - 1e-9),
             values,
         }
     }
@@ -121,12 +134,8 @@ impl Table2 {
     #[inline]
     pub fn at(&self, x: f64, y: f64) -> f64 {
         // As in `Table1::at`: NaN to the first cell, indices kept below the last node.
-        let px = ((x - self.x0) * self.sx)
-            .max(0.0)
-            .min((self.nx - 1) as f64 - 1e-9);
-        let py = ((y - self.y0) * self.sy)
-            .max(0.0)
-            .min((self.ny - 1) as f64 - 1e-9);
+        let px = clamp_index((x - self.x0) * self.sx, self.top.0);
+        let py = clamp_index((y - self.y0) * self.sy, self.top.1);
         let (i, j) = (px as i32 as usize, py as i32 as usize);
         let (tx, ty) = (px - i as f64, py - j as f64);
         let k = j * self.nx + i;

@@ -33,6 +33,8 @@ impl DiscTable {
     pub fn new(filter: Radial) -> Self {
         let r = filter.radius();
         let g0 = MIN_TABLE_RADIUS / (1.0 + MIN_TABLE_RADIUS);
+        // Both shapes are symmetric about the x axis through the evaluation point (the
+        // origin): half the rays, doubled.
         let grid = Table2::new((-r, r, NX), (g0, 1.0, NG), |g, xs, out| {
             let mut breaks = Vec::new();
             for (o, &x) in out.iter_mut().zip(xs) {
@@ -41,18 +43,15 @@ impl DiscTable {
                     // The half-plane beyond distance x (x < 0: the centre inside).
                     let p = DVec2::new(x, 0.0);
                     rays::chord_breaks(DVec2::ZERO, p, p + DVec2::Y, r, &mut breaks);
-                    rays::integrate(filter, &mut breaks, |d| {
+                    rays::integrate_symmetric(filter, &mut breaks, |d| {
                         [ray_slab(DVec2::ZERO, d, DVec2::X, x, f64::INFINITY), EMPTY]
                     })
                 } else {
-                    let rd = g / (1.0 - g);
-                    disc_integral(
-                        filter,
-                        DVec2::ZERO,
-                        DVec2::new(x + rd, 0.0),
-                        rd,
-                        &mut breaks,
-                    )
+                    let (rd, q) = (g / (1.0 - g), DVec2::new(x + g / (1.0 - g), 0.0));
+                    rays::circle_breaks(DVec2::ZERO, q, rd, r, &mut breaks);
+                    rays::integrate_symmetric(filter, &mut breaks, |d| {
+                        [ray_disc(DVec2::ZERO, d, q, rd), EMPTY]
+                    })
                 };
             }
         });

@@ -17,7 +17,7 @@
 
 use super::filter::{Radial, GL16};
 use glam::DVec2;
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 /// A ray's parameter interval `[ρ₀, ρ₁]` (empty when `ρ₀ ≥ ρ₁`).
 pub type Interval = (f64, f64);
@@ -78,6 +78,26 @@ pub fn hull(a: Interval, b: Interval) -> Interval {
 pub fn integrate(
     filter: Radial,
     breaks: &mut Vec<f64>,
+    ray: impl FnMut(DVec2) -> [Interval; 2],
+) -> f64 {
+    integrate_to(filter, TAU, breaks, ray)
+}
+
+/// [`integrate`] for a set symmetric about the horizontal line through `c`: twice the
+/// integral over `θ ∈ [0, π]` (half the rays; the breaks below the line are not needed).
+pub fn integrate_symmetric(
+    filter: Radial,
+    breaks: &mut Vec<f64>,
+    ray: impl FnMut(DVec2) -> [Interval; 2],
+) -> f64 {
+    2.0 * integrate_to(filter, PI, breaks, ray)
+}
+
+/// The polar integral over `θ ∈ [0, end]` (`end ≤ 2π`), split at the `breaks` in that range.
+fn integrate_to(
+    filter: Radial,
+    end: f64,
+    breaks: &mut Vec<f64>,
     mut ray: impl FnMut(DVec2) -> [Interval; 2],
 ) -> f64 {
     let r = filter.radius();
@@ -91,6 +111,7 @@ pub fn integrate(
     for b in breaks.iter_mut() {
         *b = b.rem_euclid(TAU);
     }
+    breaks.retain(|&b| b < end);
     breaks.push(0.0);
     breaks.sort_unstable_by(f64::total_cmp);
     breaks.dedup();
@@ -98,7 +119,7 @@ pub fn integrate(
     let mut total = 0.0;
     for k in 0..n {
         let a = breaks[k];
-        let b = if k + 1 < n { breaks[k + 1] } else { TAU };
+        let b = if k + 1 < n { breaks[k + 1] } else { end };
         if b <= a {
             continue;
         }

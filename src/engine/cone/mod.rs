@@ -37,18 +37,27 @@
 //! - Line tables: half-plane `P` (2048 f32, 8 KiB) 1.7e-7; corner table (128 × 128 f32,
 //!   64 KiB) 7.3e-5 [`line::tests::line_tables_error_and_size`].
 //! - Disc table (256 × 64 f32, 64 KiB, radii ≥ 1 px): 6.3e-5 for radii 1–1e6 px
-//!   [`disc::tests::disc_table_error_and_size`]; smaller radii and pixels at the canvas
-//!   border are integrated directly (polar quadrature), round caps by closed-form chords.
+//!   [`disc::tests::disc_table_error_and_size`]; smaller radii and discs' pixels at the
+//!   canvas border are integrated directly (polar quadrature, 16 points per piece).
+//! - Round caps: closed-form chords by 8-point Gauss–Legendre, or the disc table where
+//!   the filter lies beyond the cap's diameter: 3.8e-5 from 16-point chords
+//!   [`line::tests::cap_half_disc_against_16_points`]. A line body's pixels at the canvas
+//!   border: the body clipped to the canvas, a convex polygon, by the edge table (6.2e-5
+//!   from polar quadrature, [`line::tests::border_pixels_of_bands_against_quadrature`]);
+//!   where they also reach a round cap, polar quadrature.
 //! - Whole pixels against an independent polar integration with exact ray–shape
 //!   intersections (`tests/suite/cone.rs`), bound 1e-3, measured: lines (100 angles, widths
-//!   0.1–20 px, all caps, ends) 8.0e-5; discs and rings (radii 0.3–500 px) 4.0e-5; stars,
+//!   0.1–20 px, all caps, ends) 8.0e-5; lines across the canvas border (every cap, widths
+//!   0.2–6 px, against the truth clipped to the canvas) 7.1e-5; discs and rings (radii
+//!   0.3–500 px) 4.0e-5; stars,
 //!   self-overlapping, retraced, shared-edge, finely flattened nested and spiralling paths
 //!   under both rules 4.9e-5; the first four paths with the Gaussian 5.9e-5.
 //!
 //! Speed: `cargo bench --bench line_art` (the line-art fixture at 1024 px, `cone`,
 //! `supersample:16:cone`, `exact` and tiny-skia in one run) and `docs/cone-report.md`
 //! (errors against `supersample:128:cone` and times, line art and tiger). The cone's
-//! tables take 0.05 s to build once per process.
+//! tables are built once per process (about 0.2 G instructions, their rows shared out
+//! among a few threads).
 //!
 //! The tables of the cone are built once per process and shared (a [`OnceLock`]); Gaussian
 //! edge tables once per σ.

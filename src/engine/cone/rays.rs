@@ -17,7 +17,7 @@
 
 use super::filter::{Radial, GL16};
 use glam::DVec2;
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 /// A ray's parameter interval `[ρ₀, ρ₁]` (empty when `ρ₀ ≥ ρ₁`).
 pub type Interval = (f64, f64);
@@ -78,6 +78,26 @@ pub fn hull(a: Interval, b: Interval) -> Interval {
 pub fn integrate(
     filter: Radial,
     breaks: &mut Vec<f64>,
+    ray: impl FnMut(DVec2) -> [Interval; 2],
+) -> f64 {
+    integrate_to(filter, TAU, breaks, ray)
+}
+
+/// [`integrate`] for a set symmetric about the horizontal line through `c`: twice the
+/// integral over `θ ∈ [0, π]` (half the rays; the breaks below the line are not needed).
+pub fn integrate_symmetric(
+    filter: Radial,
+    breaks: &mut Vec<f64>,
+    ray: impl FnMut(DVec2) -> [Interval; 2],
+) -> f64 {
+    2.0 * integrate_to(filter, PI, breaks, ray)
+}
+
+/// The polar integral over `θ ∈ [0, end]` (`end ≤ 2π`), split at the `breaks` in that range.
+fn integrate_to(
+    filter: Radial,
+    end: f64,
+    breaks: &mut Vec<f64>,
     mut ray: impl FnMut(DVec2) -> [Interval; 2],
 ) -> f64 {
     let r = filter.radius();
@@ -91,6 +111,7 @@ pub fn integrate(
     for b in breaks.iter_mut() {
         *b = b.rem_euclid(TAU);
     }
+    breaks.retain(|&b| b < end);
     breaks.push(0.0);
     breaks.sort_unstable_by(f64::total_cmp);
     breaks.dedup();
@@ -98,7 +119,7 @@ pub fn integrate(
     let mut total = 0.0;
     for k in 0..n {
         let a = breaks[k];
-        let b = if k + 1 < n { breaks[k + 1] } else { TAU };
+        let b = if k + 1 < n { breaks[k + 1] } else { end };
         if b <= a {
             continue;
         }
@@ -228,16 +249,27 @@ pub fn canvas_ray(c: DVec2, d: DVec2, w: f64, h: f64) -> Interval {
     )
 }
 
-/// Break angles where the line `p·n = k` (unit `n`) meets the circle `(q, r)` and the
-/// filter's circle of radius `big` around `c`.
-pub fn line_breaks(c: DVec2, n: DVec2, k: f64, circles: &[(DVec2, f64)], out: &mut Vec<f64>) {
+/// Break angles where the line `p·n = k` (unit `n`) meets the circles `(q, r)`, the
+/// meetings within the filter's circle of radius `big` around `c` (rays beyond it are
+/// clamped: no kink there).
+pub fn line_breaks(
+    c: DVec2,
+    (n, k): (DVec2, f64),
+    circles: &[(DVec2, f64)],
+    big: f64,
+    out: &mut Vec<f64>,
+) {
     let along = DVec2::new(-n.y, n.x);
     for &(q, r) in circles {
         let dist = q.dot(n) - k;
         if dist.abs() < r {
             let s = (r * r - dist * dist).sqrt();
             let foot = q - dist * n;
-            out.extend([angle(c, foot + s * along), angle(c, foot - s * along)]);
+            for p in [foot + s * along, foot - s * along] {
+                if (p - c).length_squared() < big * big {
+                    out.push(angle(c, p));
+                }
+            }
         }
     }
 }

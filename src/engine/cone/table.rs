@@ -8,7 +8,21 @@ pub struct Table1 {
     lo: f64,
     /// `(n − 1) / (hi − lo)`.
     scale: f64,
+    /// The largest grid coordinate read, just below the last node.
+    top: f64,
     values: Vec<f32>,
+}
+
+/// `p` clamped to `[0, top]`, NaN to 0: two comparisons, each one `maxsd`/`minsd` (the
+/// library's `max`/`min` add NaN handling that the first comparison already gives).
+#[inline(always)]
+fn clamp_index(p: f64, top: f64) -> f64 {
+    let p = if p > 0.0 { p } else { 0.0 };
+    if p < top {
+        p
+    } else {
+        top
+    }
 }
 
 impl Table1 {
@@ -18,6 +32,7 @@ impl Table1 {
         Table1 {
             lo,
             scale: 1.0 / step,
+            top: (n - 1) as f64 - 1e-9,
             values: (0..n).map(|i| f(lo + step * i as f64) as f32).collect(),
         }
     }
@@ -25,12 +40,9 @@ impl Table1 {
     /// The interpolated value at `x`.
     #[inline]
     pub fn at(&self, x: f64) -> f64 {
-        let last = self.values.len() - 1;
-        // `max`/`min` map NaN to the first entry; the cap just below `last` keeps
+        // NaN goes to the first entry; the cap just below the last node keeps
         // `i ≤ last − 1` without a second clamp (the weight `t` then stops 1e-9 short of 1).
-        let p = ((x - self.lo) * self.scale)
-            .max(0.0)
-            .min(last as f64 - 1e-9);
+        let p = clamp_index((x - self.lo) * self.scale, self.top);
         // (`as i32` is one conversion instruction; `p` lies in `[0, last)`.)
         let i = p as i32 as usize;
         let t = p - i as f64;
@@ -53,26 +65,59 @@ pub struct Table2 {
     sx: f64,
     sy: f64,
     nx: usize,
-    ny: usize,
+    /// The largest grid coordinates read, just below the last nodes.
+    top: (f64, f64),
     /// Row-major, `y` major: `values[j * nx + i] = f(x_i, y_j)`.
     values: Vec<f32>,
 }
 
 impl Table2 {
     /// Sample `f` on the grid; `f` is given a whole row `y_j` at a time (`row(y, xs, out)`
-    /// fills `out[i] = f(xs[i], y)`), so a builder can integrate along the row once.
+    /// fills `out[i] = f(xs[i], y)`), so a builder can integrate along the row once. The
+    /// rows are shared out among a few scoped threads (plain threads, not rayon's pool, so
+    /// that building a table inside a lazy initialiser never waits on work that needs the
+    /// same table); a row's values do not depend on the thread.
     pub fn new(
         (x0, x1, nx): (f64, f64, usize),
         (y0, y1, ny): (f64, f64, usize),
-        mut row: impl FnMut(f64, &[f64], &mut [f64]),
+        row: impl Fn(f64, &[f64], &mut [f64]) + Sync,
     ) -> Self {
         let (hx, hy) = ((x1 - x0) / (nx - 1) as f64, (y1 - y0) / (ny - 1) as f64);
         let xs: Vec<f64> = (0..nx).map(|i| x0 + hx * i as f64).collect();
-        let mut out = vec![0.0; nx];
-        let mut values = Vec::with_capacity(nx * ny);
-        for j in 0..ny {
-            row(y0 + hy * j as f64, &xs, &mut out);
-            values.extend(out.iter().map(|&v| v as f32));
+        let mut values = vec![0.0f32; nx * ny];
+        // Rows j0.. into `chunk`.
+        let build = |j0: usize, chunk: &mut [f32]| {
+            let mut out = vec![0.0; nx];
+            for (k, values) in chunk.chunks_mut(nx).enumerate() {
+                row(y0 + hy * (j0 + k) as f64, &xs, &mut out);
+                for (v, &o) in values.iter_mut().zip(&out) {
+                    *v = o as f32;
+                }
+            }
+        };
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+        let per = ny.div_ceil(threads);
+        let mut unstarted = Vec::new();
+        std::thread::scope(|scope| {
+            let mut chunks = values.chunks_mut(per * nx).enumerate();
+            let first = chunks.next();
+            for (i, chunk) in chunks {
+                let build = &build;
+                let spawned =
+                    std::thread::Builder::new().spawn_scoped(scope, move || build(i * per, chunk));
+                if spawned.is_err() {
+                    unstarted.push(i);
+                }
+            }
+            if let Some((_, chunk)) = first {
+                build(0, chunk);
+            }
+        });
+        // The rows of a thread that could not be started, built here.
+        for i in unstarted {
+            let start = i * per * nx;
+            let end = (start + per * nx).min(values.len());
+            build(i * per, &mut values[start..end]);
         }
         Table2 {
             x0,
@@ -80,7 +125,7 @@ impl Table2 {
             sx: 1.0 / hx,
             sy: 1.0 / hy,
             nx,
-            ny,
+            top: ((nx - 1) as f64 - 1e-9, (ny - 1) as f64 - 1e-9),
             values,
         }
     }
@@ -89,12 +134,8 @@ impl Table2 {
     #[inline]
     pub fn at(&self, x: f64, y: f64) -> f64 {
         // As in `Table1::at`: NaN to the first cell, indices kept below the last node.
-        let px = ((x - self.x0) * self.sx)
-            .max(0.0)
-            .min((self.nx - 1) as f64 - 1e-9);
-        let py = ((y - self.y0) * self.sy)
-            .max(0.0)
-            .min((self.ny - 1) as f64 - 1e-9);
+        let px = clamp_index((x - self.x0) * self.sx, self.top.0);
+        let py = clamp_index((y - self.y0) * self.sy, self.top.1);
         let (i, j) = (px as i32 as usize, py as i32 as usize);
         let (tx, ty) = (px - i as f64, py - j as f64);
         let k = j * self.nx + i;

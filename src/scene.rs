@@ -220,7 +220,9 @@ pub struct ClipPath {
 }
 
 /// One shape of a clip region: the points of `path` (user space, mapped to canvas space by
-/// `transform`) inside by `rule`, intersected with its own `clip` if any.
+/// `transform`) inside by `rule`, or, with a `stroke`, the points the pen covers (the
+/// stroke's outline, nonzero, made at render time to the render's tolerance); intersected
+/// with its own `clip` if any.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipShape {
     /// The geometry, in user space.
@@ -231,6 +233,8 @@ pub struct ClipShape {
     pub rule: FillRule,
     /// The region this shape is intersected with, if any.
     pub clip: Option<Arc<ClipPath>>,
+    /// The pen whose stroke of `path` is the region (`rule` then does not apply).
+    pub stroke: Option<StrokeStyle>,
 }
 
 impl ClipShape {
@@ -241,6 +245,7 @@ impl ClipShape {
             transform: DAffine2::IDENTITY,
             rule,
             clip: None,
+            stroke: None,
         }
     }
 }

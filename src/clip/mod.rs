@@ -35,12 +35,12 @@ use crate::coverage::Coverage;
 use crate::edges::Edges;
 use crate::engine::{CoverageEngine, FillRegion};
 use crate::geometry::{flatten, FillRule, Line, Path};
-use crate::pipeline::DisplayList;
-use crate::scene::ClipShape;
+use crate::pipeline::{outline, DisplayList};
+use crate::scene::{ClipShape, Style};
 use crate::{Error, Result};
 use combine::{Combine, Operand};
 use exact::{ExactCut, ExactLeaf};
-use glam::DAffine2;
+use glam::{DAffine2, DVec2};
 use std::ops::Range;
 use std::sync::Arc;
 
@@ -128,7 +128,8 @@ impl Clips {
         let mut edges = Edges::with_budget(width, height, budget.clone());
         let mut scratch = ClipScratch::new(budget.clone());
         let mut leaves = Vec::new();
-        let formulas = formulas(list, &mut |path, transform, rule| {
+        let canvas = DVec2::new(width as f64, height as f64);
+        let formulas = formulas(list, (tolerance, canvas), &mut |path, transform, rule| {
             let leaf = Leaf::new(path, transform, rule, &mut edges, engine, tolerance, budget)?;
             leaves.push(leaf);
             Ok(())
@@ -244,9 +245,12 @@ impl Clips {
 
 /// The formula of every clip of `list` with the leaves it names (each once, sorted), the
 /// leaves numbered in the order `leaf` is called for them: with each clip shape's path, its
-/// transform to device pixels and its rule. Refused past [`MAX_CLIP_LEAVES`] leaves.
+/// transform to device pixels and its rule; a stroked clip shape gives its outline in
+/// device pixels (the general route of [`outline`], to `tolerance` on a canvas of
+/// `canvas` device pixels) with the identity. Refused past [`MAX_CLIP_LEAVES`] leaves.
 pub(crate) fn formulas(
     list: &DisplayList<'_>,
+    (tolerance, canvas): (f64, DVec2),
     leaf: &mut dyn FnMut(&Path, DAffine2, FillRule) -> Result<()>,
 ) -> Result<Vec<(Formula, Vec<u32>)>> {
     let mut out: Vec<(Formula, Vec<u32>)> = Vec::with_capacity(list.clips.len());
@@ -258,7 +262,15 @@ pub(crate) fn formulas(
                     "the clip paths expand to more than {MAX_CLIP_LEAVES} shapes"
                 )));
             }
-            leaf(&shape.path, list.device * shape.transform, shape.rule)?;
+            let transform = list.device * shape.transform;
+            match &shape.stroke {
+                None => leaf(&shape.path, transform, shape.rule)?,
+                Some(pen) => {
+                    let style = Style::Stroke(pen.clone());
+                    let o = outline(&shape.path, &style, transform, tolerance, canvas);
+                    leaf(&o.path, DAffine2::IDENTITY, o.rule)?
+                }
+            }
             count += 1;
             Ok(count as u32 - 1)
         };

@@ -45,7 +45,8 @@ impl ClipLeaves {
         }
         let mut edges = Edges::with_budget(w, h, budget.clone());
         let leaves = &mut out.leaves;
-        let made = formulas(list, &mut |path, transform, rule| {
+        let canvas = glam::DVec2::new(w as f64, h as f64);
+        let made = formulas(list, (tolerance, canvas), &mut |path, transform, rule| {
             edges.reset(w, h);
             if transform.is_finite() && transform.matrix2.determinant() != 0.0 {
                 flatten(&path.transformed(&transform), tolerance, &mut edges);

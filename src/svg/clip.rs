@@ -18,7 +18,7 @@ use super::tree::{href, Ctx, Reader};
 use super::units::Units;
 use super::{is_svg, shapes};
 use crate::geometry::{FillRule, Path};
-use crate::scene::{ClipPath, ClipShape, Group, LineCap, LineJoin, Node, Style};
+use crate::scene::{ClipPath, ClipShape, Group, LineCap, LineJoin, Node, Shape, Style};
 use crate::{Error, Result};
 use glam::{DAffine2, DVec2};
 use roxmltree::Node as XNode;
@@ -84,10 +84,7 @@ const MAX_VIEWPORT_WORK: u64 = 1 << 24;
 
 /// Whether the viewport clip `viewport` (made by [`viewport_clip`]) can change what `nodes`
 /// (canvas space) paint: false when all of it lies inside the rectangle, so the clip can be
-/// left out with the same picture. Fills count by the exact bounds of their curves, strokes
-/// by their path's grown by the pen's reach (half the width, times the miter limit for
-/// miter joins or √2 for square caps, stretched by the map's largest scale: an upper
-/// bound). `work` counts the path elements looked at over the document.
+/// left out with the same picture. Items count by their [`painted_bounds`]. `work` counts the path elements looked at over the document.
 pub(super) fn viewport_matters(viewport: &ClipPath, nodes: &[Node], work: &mut u64) -> bool {
     let [rect] = viewport.shapes.as_slice() else {
         return true;
@@ -112,32 +109,36 @@ pub(super) fn viewport_matters(viewport: &ClipPath, nodes: &[Node], work: &mut u
             if *work > MAX_VIEWPORT_WORK {
                 return true;
             }
-            let m = inverse * shape.transform;
-            let reach = match &shape.style {
-                Style::Fill(_) => 0.0,
-                Style::Stroke(st) => {
-                    let join = match st.join {
-                        LineJoin::Miter => st.miter_limit.max(1.0),
-                        _ => 1.0,
-                    };
-                    let cap = match st.cap {
-                        LineCap::Square => std::f64::consts::SQRT_2,
-                        _ => 1.0,
-                    };
-                    0.5 * st.width * join.max(cap) * largest_scale(m)
-                }
-            };
-            let (a, b) = curve_bounds(&shape.path, m);
-            if !(a.x - reach >= lo.x
-                && a.y - reach >= lo.y
-                && b.x + reach <= hi.x
-                && b.y + reach <= hi.y)
-            {
+            let (a, b) = painted_bounds(shape, inverse * shape.transform);
+            if !(a.x >= lo.x && a.y >= lo.y && b.x <= hi.x && b.y <= hi.y) {
                 return true;
             }
         }
     }
     false
+}
+
+/// A box holding what `shape` paints, in the space `m` maps its user space to: the exact
+/// bounds of its curves, for a stroke grown by the pen's reach (half the width, times the
+/// miter limit for miter joins or √2 for square caps, stretched by the map's largest
+/// scale: an upper bound).
+pub(super) fn painted_bounds(shape: &Shape, m: DAffine2) -> (DVec2, DVec2) {
+    let reach = match &shape.style {
+        Style::Fill(_) => 0.0,
+        Style::Stroke(st) => {
+            let join = match st.join {
+                LineJoin::Miter => st.miter_limit.max(1.0),
+                _ => 1.0,
+            };
+            let cap = match st.cap {
+                LineCap::Square => std::f64::consts::SQRT_2,
+                _ => 1.0,
+            };
+            0.5 * st.width * join.max(cap) * largest_scale(m)
+        }
+    };
+    let (a, b) = curve_bounds(&shape.path, m);
+    (a - reach, b + reach)
 }
 
 impl<'a, 'i> Reader<'a, 'i> {
@@ -311,6 +312,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             transform,
             rule: shape_style.clip_rule,
             clip,
+            stroke: None,
         }))
     }
 }
@@ -328,6 +330,18 @@ pub(super) fn bounds(nodes: &[Node], space: DAffine2) -> Option<(DVec2, DVec2)> 
     if !inverse.is_finite() {
         return None;
     }
+    let (lo, hi) = shapes_bounds(nodes, inverse, &|s, m| curve_bounds(&s.path, m));
+    (lo.x <= hi.x && lo.y <= hi.y).then_some((lo, hi))
+}
+
+/// The union of `each(shape, inverse · shape.transform)` over the shapes of `nodes`
+/// (canvas space), groups entered: a box in the space `inverse` maps canvas space to,
+/// inverted when there are no shapes.
+pub(super) fn shapes_bounds(
+    nodes: &[Node],
+    inverse: DAffine2,
+    each: &dyn Fn(&Shape, DAffine2) -> (DVec2, DVec2),
+) -> (DVec2, DVec2) {
     let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
     let mut stack: Vec<&[Node]> = vec![nodes];
     while let Some(list) = stack.pop() {
@@ -335,13 +349,13 @@ pub(super) fn bounds(nodes: &[Node], space: DAffine2) -> Option<(DVec2, DVec2)> 
             match n {
                 Node::Group(g) => stack.push(&g.children),
                 Node::Shape(s) => {
-                    let (a, b) = curve_bounds(&s.path, inverse * s.transform);
+                    let (a, b) = each(s, inverse * s.transform);
                     (lo, hi) = (lo.min(a), hi.max(b));
                 }
             }
         }
     }
-    (lo.x <= hi.x && lo.y <= hi.y).then_some((lo, hi))
+    (lo, hi)
 }
 
 /// The bounding box of `path` under `m`, exact for its curves (an affine map takes a Bézier

@@ -145,7 +145,7 @@ impl View {
 }
 
 /// Nodes and shapes in a tree of items (its size, as instances copy it).
-fn count(nodes: &[Node]) -> u64 {
+pub(super) fn count(nodes: &[Node]) -> u64 {
     nodes
         .iter()
         .map(|n| match n {
@@ -157,7 +157,7 @@ fn count(nodes: &[Node]) -> u64 {
 
 /// A copy of `nodes` with every transform premultiplied by `by` (paths and dash arrays
 /// shared with the original). An error when a transform becomes non-finite.
-fn moved(nodes: &[Node], by: DAffine2) -> Result<Vec<Node>> {
+pub(super) fn moved(nodes: &[Node], by: DAffine2) -> Result<Vec<Node>> {
     nodes
         .iter()
         .map(|n| {
@@ -167,7 +167,7 @@ fn moved(nodes: &[Node], by: DAffine2) -> Result<Vec<Node>> {
                     s.transform = by * s.transform;
                     if !s.transform.is_finite() {
                         return Err(Error::InvalidNumber(
-                            "<marker> transform is not finite".into(),
+                            "<marker> or <pattern> instance transform is not finite".into(),
                         ));
                     }
                     Node::Shape(s)
@@ -338,7 +338,11 @@ impl<'a, 'i> Reader<'a, 'i> {
     /// The style `marker`'s content inherits: the marker's own, computed down its ancestors
     /// from the root (properties inherit from where the marker is, not from the shape that
     /// references it), with `units`. Cached per marker.
-    fn marker_style(&mut self, marker: XNode<'a, 'i>, units: &Units) -> Result<Computed> {
+    pub(super) fn marker_style(
+        &mut self,
+        marker: XNode<'a, 'i>,
+        units: &Units,
+    ) -> Result<Computed> {
         if let Some(s) = self.marker_styles.get(&marker.id()) {
             return Ok(s.clone());
         }

@@ -18,6 +18,7 @@ mod markers;
 mod mask;
 mod paint;
 mod path_data;
+mod pattern;
 mod selector;
 mod shapes;
 mod style;

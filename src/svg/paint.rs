@@ -1,5 +1,5 @@
 //! Paints (`fill`, `stroke`): colours, `currentColor`, context paint, gradients (see
-//! [`super::gradient`]), and patterns, which are not supported and draw with their fallback.
+//! [`super::gradient`]) and patterns (expanded into scene items, see [`super::pattern`]).
 
 use super::gradient::{BoundingBox, Gradients};
 use crate::scene::{self, Color};
@@ -24,8 +24,8 @@ pub(crate) enum Paint {
     CurrentColor,
     /// The `linearGradient` or `radialGradient` element of that id.
     Gradient(NodeId, Fallback),
-    /// A pattern, drawn with its fallback.
-    Pattern(Fallback),
+    /// The `pattern` element of that id.
+    Pattern(NodeId, Fallback),
     /// `context-fill`: the fill of the context element (the shape a marker is drawn for, or
     /// the `use` element whose content this is); none without one (SVG 2, §13.3.1).
     ContextFill,
@@ -61,7 +61,7 @@ fn fallback(f: Option<PaintFallback>) -> Fallback {
     }
 }
 
-fn fallback_paint(f: Fallback) -> Paint {
+pub(crate) fn fallback_paint(f: Fallback) -> Paint {
     match f {
         Fallback::None => Paint::None,
         Fallback::Color(c) => Paint::Color(c),
@@ -95,7 +95,7 @@ pub(crate) fn parse_paint<'t>(
             let fb = fallback(fb);
             match tag_of(id) {
                 Some((node, "linearGradient" | "radialGradient")) => Paint::Gradient(node, fb),
-                Some((_, "pattern")) => Paint::Pattern(fb),
+                Some((node, "pattern")) => Paint::Pattern(node, fb),
                 _ => fallback_paint(fb),
             }
         }
@@ -104,15 +104,15 @@ pub(crate) fn parse_paint<'t>(
 
 /// What a paint draws with, if anything, on a shape of colour `current` inside `context`
 /// and of user-space bounding box `bbox` (the fill's, also for a stroke): a gradient from
-/// `gradients`; a pattern's fallback, reported as unsupported. A context element's
-/// gradient takes the bounding box of the shape it is drawn on.
+/// `gradients`. A context element's gradient takes the bounding box of the shape it is
+/// drawn on. Patterns are expanded before this (see [`super::pattern`]); one met here
+/// draws its fallback.
 pub(crate) fn resolve_paint(
     p: Paint,
     current: Color,
     context: ContextPaint,
     bbox: &dyn Fn() -> BoundingBox,
     gradients: &mut Gradients<'_, '_, '_>,
-    report: &mut dyn FnMut(&str),
 ) -> Result<Option<scene::Paint>> {
     let fallback = |fb: Fallback| match fb {
         Fallback::None => None,
@@ -123,10 +123,7 @@ pub(crate) fn resolve_paint(
         Paint::None => None,
         Paint::Color(c) => Some(c.into()),
         Paint::Gradient(node, _) => gradients.paint(node, bbox)?,
-        Paint::Pattern(fb) => {
-            report("pattern");
-            fallback(fb)
-        }
+        Paint::Pattern(_, fb) => fallback(fb),
         // Resolved away above.
         Paint::CurrentColor | Paint::ContextFill | Paint::ContextStroke => None,
     })

@@ -20,12 +20,14 @@ pub(crate) const SHAPES: &[&str] = &[
 ];
 
 /// What the items are drawn onto: the canvas in scene pixels, the budget, and what is known
-/// of the dash patterns met so far.
+/// of the dash patterns met so far; and the items of the fill and the stroke when a
+/// `pattern` paints them (made by [`super::pattern`]), which take their places.
 pub(crate) struct Target<'t, 'b, 'i> {
     pub canvas: DVec2,
     pub budget: &'b Budget,
     pub patterns: &'t mut Patterns<'b>,
     pub gradients: Gradients<'t, 'b, 'i>,
+    pub servers: super::pattern::Servers,
 }
 
 /// The path and kind of a shape element, or `None` when it does not render (zero or negative
@@ -150,6 +152,38 @@ pub(crate) fn geometry(
     Ok(Some(out))
 }
 
+/// The pen of `s` for the stroke of element `name` (`path` under `transform`), its dashes
+/// planned against the target (see [`super::dashes`]), with the fraction of the stroke's
+/// opacity a pattern finer than the tolerance leaves (1 otherwise).
+pub(crate) fn pen(
+    name: &str,
+    path: &Path,
+    transform: DAffine2,
+    s: &Computed,
+    patterns: &mut Patterns,
+    (canvas, budget): (DVec2, &Budget),
+) -> Result<(StrokeStyle, f32)> {
+    let mut stroke = StrokeStyle {
+        width: s.stroke_width,
+        cap: s.cap,
+        join: s.join,
+        miter_limit: s.miter_limit,
+        dashes: s.dashes.clone(),
+        dash_offset: s.dash_offset,
+    };
+    if stroke.dashes.is_empty() {
+        return Ok((stroke, 1.0));
+    }
+    let facts = patterns.facts(&stroke.dashes)?;
+    match plan(name, path, transform, &stroke, facts, canvas, budget)? {
+        Dashing::Dashed => Ok((stroke, 1.0)),
+        Dashing::MeanCoverage(fraction) => {
+            stroke.dashes = Arc::new([]);
+            Ok((stroke, fraction))
+        }
+    }
+}
+
 /// The draw items of a shape: its fill, then its stroke, then its `markers` (the items of
 /// its marker instances; in another order with `paint-order`), with element opacity folded
 /// in or as a layer. Nothing when hidden or degenerate. A dashed stroke is planned against
@@ -185,77 +219,53 @@ pub(crate) fn items(
     let fill = if name == "line" {
         None
     } else {
-        resolve_paint(s.fill, s.color, s.context, &bbox, gradients, report)?
+        resolve_paint(s.fill, s.color, s.context, &bbox, gradients)?
             .map(|p| p.with_opacity(s.fill_opacity))
             .filter(|p| p.is_visible())
     };
     let stroke = if s.stroke_width > 0.0 {
-        resolve_paint(s.stroke, s.color, s.context, &bbox, gradients, report)?
+        resolve_paint(s.stroke, s.color, s.context, &bbox, gradients)?
             .map(|p| p.with_opacity(s.stroke_opacity))
             .filter(|p| p.is_visible())
     } else {
         None
     };
-    let mut items = Vec::with_capacity(2);
+    let [fill_server, stroke_server] = std::mem::take(&mut target.servers);
+    let mut fill_nodes = fill_server.unwrap_or_default();
     if let Some(paint) = fill {
-        items.push(Shape {
+        fill_nodes.push(Node::Shape(Shape {
             path: path.clone(),
             transform,
             style: Style::Fill(s.fill_rule),
             paint,
             kind,
-        });
+        }));
     }
-    if let Some(mut paint) = stroke {
-        let mut stroke = StrokeStyle {
-            width: s.stroke_width,
-            cap: s.cap,
-            join: s.join,
-            miter_limit: s.miter_limit,
-            dashes: s.dashes.clone(),
-            dash_offset: s.dash_offset,
-        };
-        if !stroke.dashes.is_empty() {
-            let facts = target.patterns.facts(&stroke.dashes)?;
-            match plan(
-                name,
-                &path,
-                transform,
-                &stroke,
-                facts,
-                target.canvas,
-                target.budget,
-            )? {
-                Dashing::Dashed => {}
-                Dashing::MeanCoverage(fraction) => {
-                    stroke.dashes = Arc::new([]);
-                    paint = paint.with_opacity(fraction);
-                }
-            }
-        }
-        items.push(Shape {
+    let mut stroke_nodes = stroke_server.unwrap_or_default();
+    if let Some(paint) = stroke {
+        let on = (target.canvas, target.budget);
+        let (stroke, fraction) = pen(name, &path, transform, s, target.patterns, on)?;
+        let paint = paint.with_opacity(fraction);
+        stroke_nodes.push(Node::Shape(Shape {
             path,
             transform,
             style: Style::Stroke(stroke),
             paint,
             kind,
-        });
+        }));
     }
-    if s.stroke_first {
-        items.reverse();
-    }
-    let mut nodes: Vec<Node> = items.into_iter().map(Node::Shape).collect();
     // The markers go where `paint-order` puts them among the three paints; a missing fill
     // or stroke leaves its place empty.
-    let painted = |n: &Node, stroke: bool| matches!(n, Node::Shape(sh) if matches!(sh.style, Style::Stroke(_)) == stroke);
-    let at = match s.markers_at {
-        0 => 0,
-        1 => nodes
-            .iter()
-            .take_while(|n| painted(n, s.stroke_first))
-            .count(),
-        _ => nodes.len(),
+    let (first, second) = if s.stroke_first {
+        (stroke_nodes, fill_nodes)
+    } else {
+        (fill_nodes, stroke_nodes)
     };
-    nodes.splice(at..at, markers);
+    let parts = match s.markers_at {
+        0 => [markers, first, second],
+        1 => [first, markers, second],
+        _ => [first, second, markers],
+    };
+    let nodes: Vec<Node> = parts.into_iter().flatten().collect();
     Ok(layer(s, nodes))
 }

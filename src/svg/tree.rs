@@ -59,7 +59,7 @@ enum Action<'a, 'i> {
 }
 
 pub(super) struct Reader<'a, 'i> {
-    doc: &'a roxmltree::Document<'i>,
+    pub(super) doc: &'a roxmltree::Document<'i>,
     /// Gradients read so far (see [`super::gradient`]).
     gradients: GradientCache,
     /// Where everything the document makes us allocate is charged first.
@@ -81,7 +81,7 @@ pub(super) struct Reader<'a, 'i> {
     /// every instance shares one path.
     cache: HashMap<NodeId, (Units, Option<(Path, ElementKind)>)>,
     /// Elements visited inside `use` frames.
-    instances: usize,
+    pub(super) instances: usize,
     /// Masks being built (a mask's content may be masked in turn).
     pub masks: usize,
     /// Path elements checked against viewport clips (see [`super::clip::viewport_matters`]).
@@ -93,7 +93,9 @@ pub(super) struct Reader<'a, 'i> {
     pub(super) clip_cache: HashMap<ClipKey, Option<Arc<ClipPath>>>,
     /// Clip shapes built so far (see [`super::clip::MAX_CLIP_SHAPES`]).
     pub(super) clip_shapes: usize,
-    patterns: Patterns<'a>,
+    pub(super) patterns: Patterns<'a>,
+    /// Patterns whose content is being built, innermost last (see [`super::pattern`]).
+    pub(super) pattern_stack: Vec<NodeId>,
     /// A marker's content is being built: it draws no markers itself, and its geometry is
     /// cached as inside `use`.
     pub in_marker: bool,
@@ -126,6 +128,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             clip_cache: HashMap::new(),
             clip_shapes: 0,
             patterns: Patterns::new(budget)?,
+            pattern_stack: Vec::new(),
             in_marker: false,
             marker_styles: HashMap::new(),
         };
@@ -484,6 +487,7 @@ impl<'a, 'i> Reader<'a, 'i> {
             return Ok(Action::Skip);
         };
         let markers = self.markers(node, &path, kind, &ctx)?;
+        let (servers, painted) = self.servers(name, &path, &ctx)?;
         let mut target = shapes::Target {
             canvas: self.canvas,
             budget: self.budget,
@@ -496,10 +500,11 @@ impl<'a, 'i> Reader<'a, 'i> {
                 units: ctx.units,
                 cache: &mut self.gradients,
             },
+            servers,
         };
         let unsupported = &mut self.unsupported;
         let mut report = |k: &str| note(unsupported, k);
-        let (t, style) = (ctx.transform, &ctx.style);
+        let (t, style) = (ctx.transform, painted.as_ref().unwrap_or(&ctx.style));
         let nodes = shapes::items(
             name,
             path,

@@ -26,6 +26,7 @@ mod interop;
 mod markers;
 mod masks;
 mod metrics;
+mod patterns;
 mod point_engine;
 mod properties;
 mod render_budget;

@@ -306,6 +306,7 @@ const CASES: &[Case] = &[
 /// Cases the reader draws today and must match resvg outright (not merely report).
 const MUST_MATCH: &[&str] = &[
     "rect",
+    "pattern",
     "rect rx ry",
     "circle ellipse",
     "line polyline polygon",

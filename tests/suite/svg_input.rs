@@ -639,9 +639,9 @@ fn stroke_properties() {
 }
 
 #[test]
-fn patterns_use_their_fallback_and_are_reported() {
+fn patterns_that_cannot_paint_use_their_fallback() {
     // A gradient without stops paints nothing (its fallback is for a missing element);
-    // patterns draw their fallback, reported.
+    // a pattern without size or content draws its fallback (as resvg does).
     let d = doc(r#"<defs><linearGradient id="g"/><pattern id="p"/></defs>
         <rect width="10" height="10" fill="url(#g) red"/>
         <rect width="10" height="10" fill="url(#p) lime"/>
@@ -652,7 +652,7 @@ fn patterns_use_their_fallback_and_are_reported() {
     assert_eq!(s.len(), 2);
     assert_color(s[0].paint.solid().unwrap(), 0.0, 1.0, 0.0, 1.0);
     assert_color(s[1].paint.solid().unwrap(), 0.0, 0.0, 1.0, 1.0);
-    assert_eq!(d.unsupported, vec!["pattern"]);
+    assert!(d.unsupported.is_empty());
 }
 
 // ---------------------------------------------------------------- style and inheritance

@@ -167,7 +167,7 @@ fn overlaps(a: Rect, b: Rect) -> bool {
 }
 
 /// The parameter interval of `line` inside `rect` (Liang–Barsky), if any.
-fn clip_line(line: kurbo::Line, rect: Rect) -> Option<(f64, f64)> {
+pub(crate) fn clip_line(line: kurbo::Line, rect: Rect) -> Option<(f64, f64)> {
     let d = line.p1 - line.p0;
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
     for (p, q) in [

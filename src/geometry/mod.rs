@@ -3,6 +3,7 @@
 //! segment vocabulary every later stage shares.
 
 mod dash;
+pub(crate) use dash::clip_line;
 mod flatten;
 mod path;
 mod primitive;

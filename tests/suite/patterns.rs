@@ -190,16 +190,15 @@ fn differences(a: &Image, b: &Image) -> (f32, f64) {
     (max, sum / (4 * a.data.len()) as f64)
 }
 
-#[test]
-fn fine_tiles_are_box_filtered_exactly() {
-    // 0.25 px squares, 13,000 instances in a rectangle, against 64 × 64 samples a pixel
-    // (`ssaa`: the scene composited at every sample; `supersample` is a per-path engine and
-    // multiplies clip coverages). The squares are axis-aligned and 16 samples wide, so the
-    // truth errs only along the rectangle's edge. Inside, `exact-scene` resolves the
-    // unclipped copies exactly; on the edge, clipped copies composite as alpha with their
-    // neighbours (the documented conflation). resvg renders the tile into a pixmap and
-    // resamples it, shown beside.
-    let text = fixture("fine.svg");
+/// Fine tiles in `name` (64 × 64) against 64 × 64 samples a pixel (`ssaa`: the scene
+/// composited at every sample; `supersample` is a per-path engine and multiplies clip
+/// coverages). The squares are axis-aligned and 16 samples wide, so the truth errs only
+/// along the shape's edge. `exact-scene` resolves the unclipped copies of inner cells
+/// exactly; in the cells along the edge, clipped copies composite as alpha with their
+/// neighbours (the documented conflation). resvg renders the tile into a pixmap and
+/// resamples it, shown beside. `inner` picks the pixels away from the edge.
+fn fine_tiles(name: &str, inner: &dyn Fn(usize, usize) -> bool) {
+    let text = fixture(name);
     let doc = prefilter::svg::parse(&text).unwrap();
     assert!(doc.unsupported.is_empty());
     let truth = common::render_method(&doc.scene, "ssaa:64:box");
@@ -208,17 +207,32 @@ fn fine_tiles_are_box_filtered_exactly() {
     let (max, mean) = differences(&ours, &truth);
     let (rmax, rmean) = differences(&resvg, &truth);
     let mut inside = 0.0f32;
-    for y in 4..60 {
-        for x in 4..60 {
+    for y in 0..64 {
+        for x in (0..64).filter(|&x| inner(x, y)) {
             let (p, q) = (ours.data[y * 64 + x], truth.data[y * 64 + x]);
             inside = (0..4).map(|c| (p[c] - q[c]).abs()).fold(inside, f32::max);
         }
     }
-    eprintln!("exact-scene vs ssaa:64:box: max {max:.4} (inside {inside:.5}), mean {mean:.5}");
-    eprintln!("resvg       vs ssaa:64:box: max {rmax:.4}, mean {rmean:.5}");
+    eprintln!(
+        "{name}: exact-scene vs ssaa:64:box: max {max:.4} (inside {inside:.5}), mean {mean:.5}"
+    );
+    eprintln!("{name}: resvg       vs ssaa:64:box: max {rmax:.4}, mean {rmean:.5}");
     assert!(inside <= 1.0 / 255.0, "{inside}");
-    assert!(max <= 0.05, "{max}");
+    // Edge cells: up to 1 − (15/16)⁸ − ½ ≈ −0.1 where eight 1/16 px squares meet one
+    // clipped pixel, alpha-composited instead of summed.
+    assert!(max <= 0.1, "{max}");
     assert!(mean * 20.0 < rmean, "{mean} {rmean}");
+}
+
+#[test]
+fn fine_tiles_are_box_filtered_exactly() {
+    fine_tiles("fine.svg", &|x, y| {
+        (4..60).contains(&x) && (4..60).contains(&y)
+    });
+    fine_tiles("fine-disc.svg", &|x, y| {
+        let d = glam::DVec2::new(x as f64 + 0.5 - 32.2, y as f64 + 0.5 - 31.7).length();
+        d < 28.3 - 2.0
+    });
 }
 
 #[test]
@@ -340,4 +354,30 @@ fn hostile_patterns_finish_or_are_refused_in_one_line() {
         assert_eq!(lines.len(), 1, "{what}: {lines:?}");
         assert!(lines[0].starts_with("error:"), "{what}: {lines:?}");
     }
+}
+
+#[test]
+fn nesting_is_bounded_and_each_level_costs_little() {
+    // A chain of patterns, each painting its square with the next: 64 levels draw (on a
+    // test thread's stack), 65 are refused.
+    let chain = |n: usize| {
+        let defs: String = (0..n)
+            .map(|i| {
+                let paint = if i + 1 < n { format!("url(#p{})", i + 1) } else { "black".into() };
+                format!(
+                    r#"<pattern id="p{i}" patternUnits="userSpaceOnUse" width="8" height="8"><rect width="4" height="4" fill="{paint}"/></pattern>"#
+                )
+            })
+            .collect();
+        format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="64" height="64">{defs}
+               <rect width="64" height="64" fill="url(#p0)"/></svg>"#
+        )
+    };
+    let budget = prefilter::Budget::new(64 << 20);
+    let doc = prefilter::svg::parse_with(&chain(64), &budget).unwrap();
+    let image = exact(&doc.scene);
+    assert!(image.pixel(1, 1)[3] > 0.99 && image.pixel(6, 6)[3] < 0.01);
+    let e = prefilter::svg::parse(&chain(65)).unwrap_err().to_string();
+    assert!(e.contains("nested more than 64"), "{e}");
 }

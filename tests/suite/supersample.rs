@@ -222,8 +222,10 @@ fn fixture_names() -> Vec<String> {
         "markers.svg",
     ];
     let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/svg-fixtures"));
+    // The top level: the patterns/ fixtures are all clipped.
     common::svg_files(&dir)
         .iter()
+        .filter(|p| p.parent() == Some(dir.as_path()))
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .filter(|name| !CLIPPED.contains(&name.as_str()))
         .collect()

@@ -127,7 +127,11 @@ const NOT_RESVG: &[(&str, &str)] = &[(
 #[test]
 fn fixtures_agree_with_resvg() {
     let dir = common::project_fixture("");
-    for svg in common::svg_files(&dir) {
+    // The top level; subfolders (patterns/) are compared in their own modules.
+    let top = common::svg_files(&dir)
+        .into_iter()
+        .filter(|p| p.parent() == Some(&dir));
+    for svg in top {
         let name = svg.file_name().unwrap().to_string_lossy().into_owned();
         if let Some((_, why)) = NOT_RESVG.iter().find(|k| k.0 == name) {
             eprintln!("{name}: not compared with resvg ({why})");

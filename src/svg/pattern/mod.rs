@@ -31,12 +31,13 @@
 //!   `(k + 1)²` classes of cells `k + 1` apart (at most [`MAX_TILE_CLASSES`]), each clipped
 //!   to the union of its tiles (one path), so no copy shows in a neighbour's tile. The
 //!   group is a layer when the paint's opacity is below 1 or the content blends (a tile is
-//!   drawn on its own, so blend modes inside it see only the tile). Copies wholly inside a
-//!   rectangle the pattern fills are left out of the clip to it: `exact-scene` resolves
-//!   unclipped items sharing a pixel exactly, while a clipped item composites as alpha
-//!   with the others partial in its pixel (see `scene_methods::exact_scene`), so tiles
-//!   finer than a pixel conflate along a clip's edge, and over the whole of a shape that is
-//!   not a rectangle, in `exact-scene` and `exact` (not in the per-sample methods).
+//!   drawn on its own, so blend modes inside it see only the tile). Only the items of the
+//!   content that reach past the tile take the tile clip, and copies in cells wholly inside
+//!   the region (found on the lattice, see [`cells`]) are left out of the clip to it:
+//!   `exact-scene` resolves unclipped items sharing a pixel exactly, while a clipped item
+//!   composites as alpha with the others partial in its pixel (see
+//!   `scene_methods::exact_scene`), so tiles finer than a pixel conflate only in the cells
+//!   along the region's edge (and `exact`, compositing every item as alpha, everywhere).
 //! - **Mean colour**, past [`MAX_PATTERN_TILES`] cells when a tile is at most
 //!   [`MEAN_TILE_DIAMETER`] scene pixels across: the shape is filled with the tile's mean
 //!   colour, the limit of the box filter over many periods. One tile's content is rendered
@@ -56,6 +57,8 @@
 //! shape lacks draws the paint's fallback (as resvg does). A pattern used inside its own content paints nothing there
 //! (reported); patterns nested deeper than [`MAX_PATTERN_DEPTH`] are refused.
 
+mod cells;
+
 use super::clip::{curve_bounds, painted_bounds, shapes_bounds};
 use super::gradient::MAX_CHAIN;
 use super::is_svg;
@@ -70,7 +73,7 @@ use super::units::{
 };
 use super::MAX_USE_ELEMENTS;
 use crate::budget::bytes_of;
-use crate::geometry::{rect_of, FillRule, Path, PathEl};
+use crate::geometry::{FillRule, Path, PathEl};
 use crate::pipeline::canvas_in_user_space;
 use crate::scene::{
     BlendMode, ClipPath, ClipShape, Color, ElementKind, Group, Node, Scene, Shape, StrokeStyle,
@@ -91,7 +94,7 @@ pub(crate) const MEAN_TILE_DIAMETER: f64 = 0.25;
 /// Pixels per side of the buffer a tile is rendered into for its mean colour.
 pub(crate) const MEAN_SAMPLES: u32 = 16;
 /// Patterns whose content paints with patterns, nested at most.
-pub(crate) const MAX_PATTERN_DEPTH: usize = 8;
+pub(crate) const MAX_PATTERN_DEPTH: usize = 64;
 /// Classes of cells (one tile clip each) content overflowing its tile may need, at most.
 pub(crate) const MAX_TILE_CLASSES: u64 = 256;
 
@@ -246,7 +249,7 @@ impl<'a, 'i> Reader<'a, 'i> {
         }
         if self.pattern_stack.len() >= MAX_PATTERN_DEPTH {
             return Err(Error::Svg(format!(
-                "patterns nested too deep: more than {MAX_PATTERN_DEPTH} painting one another's content"
+                "patterns nested more than {MAX_PATTERN_DEPTH} deep (each painting the next one's content)"
             )));
         }
         let def = self.definition(node)?;
@@ -334,25 +337,19 @@ impl<'a, 'i> Reader<'a, 'i> {
         let cells = (end - first).max(DVec2::ONE);
         let place =
             |i: f64, j: f64| space * DAffine2::from_translation(DVec2::new(x + i * w, y + j * h));
-        let place0 = place(first.x, first.y);
         let m = space.matrix2;
         let (a, b) = (m * DVec2::new(w, 0.0), m * DVec2::new(0.0, h));
         let diameter = (a + b).length().max((a - b).length());
         let n = cells.x * cells.y;
         if n.is_nan() || n > MAX_PATTERN_TILES as f64 {
             if diameter <= MEAN_TILE_DIAMETER {
-                return self.mean(node, holder, place0, into_tile, (w, h), units);
+                let at = place(first.x, first.y);
+                return self.mean(node, holder, at, into_tile, (w, h), units);
             }
             return Err(Error::Svg(format!(
                 "a <pattern> needs {n:.0} tiles of {diameter:.3} px here: more than {MAX_PATTERN_TILES}, and too coarse to draw as their mean colour (at most {MEAN_TILE_DIAMETER} px)"
             )));
         }
-        let before = self.budget.used();
-        let content = self.content(node, holder, place0 * into_tile, units)?;
-        if content.is_empty() {
-            return Ok(Drawn::Nothing);
-        }
-        let built = self.budget.used().saturating_sub(before);
         // The cells whose tile (in user space) meets the region.
         let (ni, nj) = (cells.x as u64, cells.y as u64);
         let mut lattice = Vec::new();
@@ -371,9 +368,18 @@ impl<'a, 'i> Reader<'a, 'i> {
                 }
             }
         }
-        // Every cell but (0, 0), whose copy is the content itself, is a copy (charged for
-        // all, one too many when that cell does not meet the region).
-        let copies = lattice.len() as u64;
+        // The content, built in the first cell; the others take copies.
+        let Some(&(i0, j0)) = lattice.first() else {
+            return Ok(Drawn::Nothing);
+        };
+        let place0 = place(first.x + i0 as f64, first.y + j0 as f64);
+        let before = self.budget.used();
+        let content = self.content(node, holder, place0 * into_tile, units)?;
+        if content.is_empty() {
+            return Ok(Drawn::Nothing);
+        }
+        let built = self.budget.used().saturating_sub(before);
+        let copies = lattice.len() as u64 - 1;
         let items = count(&content);
         self.instances = self
             .instances
@@ -386,12 +392,35 @@ impl<'a, 'i> Reader<'a, 'i> {
         let per_copy = built.max(items * super::tree::ITEM_BYTES);
         self.budget
             .charge("pattern instances", per_copy.saturating_mul(copies))?;
-        // Content past its tile: classes of cells far enough apart not to reach each other's
-        // tiles, each clipped to the union of its tiles.
-        let (clo, chi) = shapes_bounds(&content, place0.inverse(), &painted_bounds);
+        // Items of the content that reach past its tile, and the classes of cells far
+        // enough apart not to reach each other's tiles: each class's copies of those items
+        // are clipped to the union of its tiles; the other items need no tile clip.
+        let back = place0.inverse();
+        let crossing: Vec<bool> = content
+            .iter()
+            .map(|n| {
+                let (a, b) = shapes_bounds(std::slice::from_ref(n), back, &painted_bounds);
+                !(a.x >= 0.0 && a.y >= 0.0 && b.x <= w && b.y <= h)
+            })
+            .collect();
+        let (clo, chi) = content.iter().zip(&crossing).filter(|(_, c)| **c).fold(
+            (DVec2::INFINITY, DVec2::NEG_INFINITY),
+            |(lo, hi), (n, _)| {
+                let (a, b) = shapes_bounds(std::slice::from_ref(n), back, &painted_bounds);
+                (lo.min(a), hi.max(b))
+            },
+        );
+        let reach = |lo: f64, hi: f64, side: f64, cells: f64| {
+            let k = if lo <= hi {
+                overflow_cells(lo, hi, side)
+            } else {
+                0.0
+            };
+            (k + 1.0).min(cells) as u64
+        };
         let stride = (
-            (overflow_cells(clo.x, chi.x, w) + 1.0).min(cells.x) as u64,
-            (overflow_cells(clo.y, chi.y, h) + 1.0).min(cells.y) as u64,
+            reach(clo.x, chi.x, w, cells.x),
+            reach(clo.y, chi.y, h, cells.y),
         );
         let classes = stride.0 * stride.1;
         if classes > MAX_TILE_CLASSES {
@@ -399,64 +428,68 @@ impl<'a, 'i> Reader<'a, 'i> {
                 "a <pattern>'s content reaches {classes} tiles past its own, more than {MAX_TILE_CLASSES}"
             )));
         }
-        let back = place0.inverse();
-        // Copies wholly inside a rectangle filled by the pattern need no clip to it (and,
-        // unclipped, `exact-scene` resolves them with their neighbours without conflation).
-        let rect = match &region.pen {
-            None => rect_of(region.path),
-            Some(_) => None,
+        let class_of = |i: u64, j: u64| ((j % stride.1) * stride.0 + i % stride.0) as usize;
+        let corner = |i: u64, j: u64| {
+            DVec2::new(x, y) + (first + DVec2::new(i as f64, j as f64)) * DVec2::new(w, h)
         };
-        let shown = (clo.max(DVec2::ZERO), chi.min(DVec2::new(w, h)));
-        let classes = classes as usize;
-        // Per class: the copies on the rectangle's edge (or anywhere, for other shapes),
-        // then those inside it.
-        let mut groups: Vec<Vec<Node>> = vec![Vec::new(); 2 * classes];
-        let mut tiles: Vec<Vec<PathEl>> = vec![Vec::new(); classes];
-        if classes > 1 {
+        let mut clips = Vec::new();
+        if crossing.iter().any(|c| *c) {
             self.budget
                 .charge("pattern tile clips", bytes_of::<PathEl>(5 * lattice.len()))?;
-        }
-        for &(i, j) in &lattice {
-            let class = ((j % stride.1) * stride.0 + i % stride.0) as usize;
-            let (fi, fj) = (first.x + i as f64, first.y + j as f64);
-            let corner = DVec2::new(x + fi * w, y + fj * h);
-            let inside = rect.is_some_and(|(lo, hi)| {
-                let (a, b) = mapped_box(transform, corner + shown.0, corner + shown.1);
-                a.x >= lo.x && a.y >= lo.y && b.x <= hi.x && b.y <= hi.y
-            });
-            let bucket = &mut groups[2 * class + inside as usize];
-            if (i, j) == (0, 0) {
-                bucket.extend_from_slice(&content);
-            } else {
-                bucket.extend(moved(&content, place(fi, fj) * back)?);
+            let mut tiles: Vec<Vec<PathEl>> = vec![Vec::new(); classes as usize];
+            for &(i, j) in &lattice {
+                let c = corner(i, j);
+                let rect = Path::rect(c.x, c.y, w, h);
+                tiles[class_of(i, j)].extend_from_slice(rect.elements());
             }
-            if classes > 1 {
-                let rect = Path::rect(corner.x, corner.y, w, h);
-                tiles[class].extend_from_slice(rect.elements());
-            }
-        }
-        let (mut edge, mut inner) = (Vec::new(), Vec::new());
-        self.clip_shapes += classes;
-        for (class, t) in tiles.into_iter().enumerate() {
-            let clip = (classes > 1).then(|| {
-                Arc::new(ClipPath {
-                    shapes: vec![ClipShape {
-                        transform: space,
-                        ..ClipShape::new(Path::from_elements(t), FillRule::NonZero)
-                    }],
-                    clip: None,
+            self.clip_shapes += classes as usize;
+            clips = tiles
+                .into_iter()
+                .map(|t| {
+                    Arc::new(ClipPath {
+                        shapes: vec![ClipShape {
+                            transform: space,
+                            ..ClipShape::new(Path::from_elements(t), FillRule::NonZero)
+                        }],
+                        clip: None,
+                    })
                 })
-            });
-            for (k, out) in [(0, &mut edge), (1, &mut inner)] {
-                let g = std::mem::take(&mut groups[2 * class + k]);
-                match &clip {
-                    Some(c) if !g.is_empty() => out.push(Node::Group(Group {
-                        children: g,
-                        clip: Some(c.clone()),
+                .collect();
+        }
+        // Copies of cells wholly inside the region need no clip to it (and, unclipped,
+        // `exact-scene` resolves them with their neighbours without conflation).
+        let to_cells = DAffine2::from_scale(DVec2::new(1.0 / w, 1.0 / h))
+            * DAffine2::from_translation(-corner(0, 0))
+            * inverse;
+        let inside = cells::interior(region, to_cells, (ni, nj), (rlo, rhi), self.budget);
+        let (mut edge, mut inner) = (Vec::new(), Vec::new());
+        for &(i, j) in &lattice {
+            let (fi, fj) = (first.x + i as f64, first.y + j as f64);
+            let by = if (i, j) == (i0, j0) {
+                DAffine2::IDENTITY
+            } else {
+                place(fi, fj) * back
+            };
+            let out = match &inside {
+                Some(v) if v[(j * ni + i) as usize] => &mut inner,
+                _ => &mut edge,
+            };
+            // Runs of items in paint order, those past the tile clipped to its class.
+            let mut k = 0;
+            while k < content.len() {
+                let run = crossing[k];
+                let len = crossing[k..].iter().take_while(|c| **c == run).count();
+                let copy = moved(&content[k..k + len], by)?;
+                if run {
+                    out.push(Node::Group(Group {
+                        children: copy,
+                        clip: Some(clips[class_of(i, j)].clone()),
                         ..Group::default()
-                    })),
-                    _ => out.extend(g),
+                    }));
+                } else {
+                    out.extend(copy);
                 }
+                k += len;
             }
         }
         self.clip_shapes += 1;
@@ -466,17 +499,19 @@ impl<'a, 'i> Reader<'a, 'i> {
             ..ClipShape::new(region.path.clone(), region.rule)
         };
         let isolated = blends(&edge) || blends(&inner);
-        let clipped = Group {
-            clip: Some(Arc::new(ClipPath {
-                shapes: vec![clip],
-                clip: None,
-            })),
-            children: edge,
-            ..Group::default()
-        };
         let mut children = inner;
-        if !clipped.children.is_empty() {
-            children.insert(0, Node::Group(clipped));
+        if !edge.is_empty() {
+            children.insert(
+                0,
+                Node::Group(Group {
+                    clip: Some(Arc::new(ClipPath {
+                        shapes: vec![clip],
+                        clip: None,
+                    })),
+                    children: edge,
+                    ..Group::default()
+                }),
+            );
         }
         Ok(Drawn::Items(vec![Node::Group(Group {
             opacity: opacity.clamp(0.0, 1.0),

@@ -42,7 +42,8 @@
 //!   [`MEAN_TILE_DIAMETER`] scene pixels across: the shape is filled with the tile's mean
 //!   colour, the limit of the box filter over many periods. One tile's content is rendered
 //!   with `exact-scene` into [`MEAN_SAMPLES`]² pixels spanning the tile (the pixels
-//!   partition the tile, so their mean is the exact mean for solid paints) and averaged in
+//!   partition the tile, so their mean is the exact mean for solid paints and content
+//!   without clips of its own) and averaged in
 //!   premultiplied sRGB values (under `--linear` the mean of the linear values differs).
 //!   Error: over a pixel square B of side 1, the cells wholly inside B contribute exactly
 //!   their mean; the parts of the others lie within d (the tile's diameter in pixels) of
@@ -54,8 +55,9 @@
 //! - Past [`MAX_PATTERN_TILES`] cells of coarser tiles the document is refused.
 //!
 //! A pattern whose tile is empty, that has no content, or that needs a bounding box the
-//! shape lacks draws the paint's fallback (as resvg does). A pattern used inside its own content paints nothing there
-//! (reported); patterns nested deeper than [`MAX_PATTERN_DEPTH`] are refused.
+//! shape lacks draws the paint's fallback (as resvg does). A pattern used inside its own
+//! content paints nothing there (reported); patterns nested deeper than
+//! [`MAX_PATTERN_DEPTH`] are refused.
 
 mod cells;
 

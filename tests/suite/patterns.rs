@@ -148,11 +148,11 @@ fn every_method_draws_patterns() {
         "nested.svg",
     ] {
         let doc = prefilter::svg::parse(&fixture(name)).unwrap();
-        // Clipped copies (along a shape's edge, and all of them where content overflows
-        // its tile) composite as alpha with their neighbours in `exact-scene` (see
-        // `svg::pattern`), past the 1.25/32 this asks (0.041 on overflow.svg): only
-        // basic.svg, whose copies meet clips nowhere but the shape's edge at right angles, is
-        // held to it.
+        // Clipped copies (in the cells along a shape's edge, and the content items that
+        // reach past their tile) composite as alpha with their neighbours in `exact-scene`
+        // (see `svg::pattern`), past the 1.25/32 this asks where tiles meet the edge at an
+        // angle (0.041 on transform.svg): only basic.svg, whose tiles meet the edge at right
+        // angles, is held to it.
         if name == "basic.svg" {
             common::assert_scene_methods_agree(&doc.scene);
         }

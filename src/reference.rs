@@ -435,7 +435,8 @@ pub fn render_tiny_skia_with(
         format!("a {w} × {h} canvas and {texture_bytes} bytes of images")
     })?;
     let textures = Textures::new(&texels);
-    let mut masks = ClipMasks::new(&display.clips, display.device, (w, h), base_bytes);
+    let on = ((w, h), options.tolerance);
+    let mut masks = ClipMasks::new(&display.clips, display.device, on, base_bytes);
     let make = |shape, transform, clip| {
         item(
             shape,

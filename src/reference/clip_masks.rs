@@ -11,10 +11,10 @@
 //! made.
 
 use super::{check_bytes, to_skia_path, within_reach, Limits};
-use crate::pipeline::ClipEntry;
+use crate::pipeline::{outline, ClipEntry};
 use crate::scene::ClipPath;
-use crate::{FillRule, Result};
-use glam::DAffine2;
+use crate::{FillRule, Result, Style};
+use glam::{DAffine2, DVec2};
 use tiny_skia as sk;
 
 /// The masks of a display list's clip entries, made on first use.
@@ -22,6 +22,8 @@ pub(super) struct ClipMasks<'a> {
     entries: &'a [ClipEntry<'a>],
     device: DAffine2,
     size: (u32, u32),
+    /// The flattening tolerance stroked clip shapes are outlined to (device pixels).
+    tolerance: f64,
     masks: Vec<Option<sk::Mask>>,
     /// Bytes of pixmaps the render holds besides the masks (the canvas and the layers).
     pub others: u64,
@@ -29,17 +31,19 @@ pub(super) struct ClipMasks<'a> {
 
 impl<'a> ClipMasks<'a> {
     /// No masks yet for `entries` (canvas space mapped to device pixels by `device`) on a
-    /// canvas of `size`; the render holds `others` bytes of pixmaps besides.
+    /// canvas of `size`, stroked clip shapes outlined to `tolerance`; the render holds
+    /// `others` bytes of pixmaps besides.
     pub fn new(
         entries: &'a [ClipEntry<'a>],
         device: DAffine2,
-        size: (u32, u32),
+        (size, tolerance): ((u32, u32), f64),
         others: u64,
     ) -> Self {
         ClipMasks {
             entries,
             device,
             size,
+            tolerance,
             masks: (0..entries.len()).map(|_| None).collect(),
             others,
         }
@@ -72,11 +76,20 @@ impl<'a> ClipMasks<'a> {
         for shape in &clip.shapes {
             let transform = self.device * shape.transform;
             let (w, h) = self.size;
-            let device = shape.path.transformed(&transform);
+            // A stroked clip shape is its pen's outline, made as the pipeline makes it.
+            let (device, rule) = match &shape.stroke {
+                None => (shape.path.transformed(&transform), shape.rule),
+                Some(pen) => {
+                    let style = Style::Stroke(pen.clone());
+                    let canvas = DVec2::new(w as f64, h as f64);
+                    let o = outline(&shape.path, &style, transform, self.tolerance, canvas);
+                    (o.device_path().into_owned(), o.rule)
+                }
+            };
             let Some(path) = to_skia_path(&within_reach(&device, w as f64, h as f64)) else {
                 continue;
             };
-            let rule = match shape.rule {
+            let rule = match rule {
                 FillRule::NonZero => sk::FillRule::Winding,
                 FillRule::EvenOdd => sk::FillRule::EvenOdd,
             };

@@ -307,6 +307,7 @@ const CASES: &[Case] = &[
 const MUST_MATCH: &[&str] = &[
     "rect",
     "image",
+    "pattern",
     "rect rx ry",
     "circle ellipse",
     "line polyline polygon",

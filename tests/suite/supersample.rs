@@ -222,9 +222,11 @@ fn fixture_names() -> Vec<String> {
         "markers.svg",
     ];
     let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/svg-fixtures"));
+    // The top level: the patterns/ fixtures are all clipped.
     common::svg_files(&dir)
         .iter()
         .map(|p| p.strip_prefix(&dir).unwrap().to_string_lossy().into_owned())
+        .filter(|name| !name.starts_with("patterns/"))
         .filter(|name| !CLIPPED.contains(&name.as_str()))
         .collect()
 }

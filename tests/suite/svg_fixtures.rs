@@ -134,7 +134,12 @@ const NOT_RESVG: &[(&str, &str)] = &[
 #[test]
 fn fixtures_agree_with_resvg() {
     let dir = common::project_fixture("");
-    for svg in common::svg_files(&dir) {
+    // Subfolders included but patterns/, which its own module compares.
+    let files = common::svg_files(&dir);
+    let files = files
+        .iter()
+        .filter(|p| !p.strip_prefix(&dir).unwrap().starts_with("patterns"));
+    for svg in files {
         let name = svg
             .strip_prefix(&dir)
             .unwrap()

@@ -48,7 +48,12 @@ fn render_vello_cpu(scene: &Scene, options: &RenderOptions, resources: &mut Reso
                 shape, transform, ..
             } => {
                 let outline = device_outline(shape, transform, options.tolerance, canvas);
-                let p = |v: DVec2| Point::new(v.x, v.y);
+                // The outline's points mapped to device pixels as they are read, as our
+                // engines and the tiny-skia reference take them.
+                let p = |v: DVec2| {
+                    let d = outline.transform.transform_point2(v);
+                    Point::new(d.x, d.y)
+                };
                 let mut path = BezPath::new();
                 for el in outline.path.elements() {
                     match *el {

@@ -292,6 +292,12 @@ impl<'a, 'i> Reader<'a, 'i> {
         if !shape_style.visible {
             return Ok(None);
         }
+        if shape_style.aliased {
+            // resvg aliases these; clip regions are drawn antialiased here.
+            self.report(
+                "shape-rendering crispEdges or optimizeSpeed in a clip path (drawn antialiased)",
+            );
+        }
         let Some((path, _)) = shapes::geometry(shape, &ctx.units, self.budget)? else {
             return Ok(None);
         };

@@ -338,3 +338,23 @@ fn aliased_runs_are_charged_to_the_budget() {
         assert_eq!(grey, 0, "{spec}");
     }
 }
+
+/// `crispEdges` on a clip path's child is not drawn aliased (resvg aliases it): the reader
+/// says so, and says nothing for an antialiased clip path.
+#[test]
+fn aliased_clip_children_are_reported() {
+    let doc = |rendering: &str| {
+        let text = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="40" height="40">
+            <clipPath id="c"><circle cx="20" cy="20" r="13.3" shape-rendering="{rendering}"/></clipPath>
+            <rect width="40" height="40" clip-path="url(#c)"/></svg>"#
+        );
+        prefilter::svg::parse(&text).unwrap().unsupported
+    };
+    let reported = doc("crispEdges");
+    assert!(
+        reported.iter().any(|k| k.contains("in a clip path")),
+        "{reported:?}"
+    );
+    assert!(doc("geometricPrecision").is_empty());
+}

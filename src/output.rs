@@ -45,8 +45,10 @@ impl Format {
     }
 }
 
-/// Straight-alpha channel values from a premultiplied pixel, each in [0, 1].
+/// Straight-alpha channel values from a premultiplied pixel, each in [0, 1] (a pixel of
+/// zero alpha gives 0 throughout, one of NaN alpha NaN, which [`quantise`] takes to 0).
 #[cfg_attr(not(feature = "png"), allow(dead_code))]
+#[inline(always)]
 fn unpremultiply(p: [f32; 4]) -> [f32; 4] {
     let a = p[3].clamp(0.0, 1.0);
     if a <= 0.0 {
@@ -58,6 +60,26 @@ fn unpremultiply(p: [f32; 4]) -> [f32; 4] {
         (p[2] / a).clamp(0.0, 1.0),
         a,
     ]
+}
+
+/// The straight-alpha samples of `image`, each channel `quantise(v, MAX)` cast by `sample`,
+/// four per pixel in row order. Rows are converted in parallel on rayon's pool.
+#[cfg(feature = "png")]
+fn straight_samples<const MAX: u32, T: Copy + Default + Send>(
+    image: &Image,
+    sample: impl Fn(u32) -> T + Sync,
+) -> Vec<T> {
+    use rayon::prelude::*;
+    const PIXELS_PER_TASK: usize = 1 << 14;
+    let mut out = vec![[T::default(); 4]; image.data.len()];
+    out.par_chunks_mut(PIXELS_PER_TASK)
+        .zip(image.data.par_chunks(PIXELS_PER_TASK))
+        .for_each(|(out, pixels)| {
+            for (o, &p) in out.iter_mut().zip(pixels) {
+                *o = unpremultiply(p).map(|v| sample(quantise(v, MAX as f32)));
+            }
+        });
+    out.into_flattened()
 }
 
 /// Encode `image` in `format`.
@@ -76,18 +98,11 @@ fn encode_png(image: &Image, sixteen: bool) -> Result<Vec<u8>> {
     let (w, h) = (image.width, image.height);
     let res = if sixteen {
         // The encoder takes 16-bit samples in native byte order.
-        let mut native = Vec::with_capacity(image.data.len() * 8);
-        for &p in &image.data {
-            for v in unpremultiply(p) {
-                native.extend((quantise(v, 65535.0) as u16).to_ne_bytes());
-            }
-        }
+        let samples = straight_samples::<65535, _>(image, |v| v as u16);
+        let native: Vec<u8> = samples.iter().flat_map(|v| v.to_ne_bytes()).collect();
         enc.write_image(&native, w, h, ExtendedColorType::Rgba16)
     } else {
-        let mut bytes = Vec::with_capacity(image.data.len() * 4);
-        for &p in &image.data {
-            bytes.extend(unpremultiply(p).map(|v| quantise(v, 255.0) as u8));
-        }
+        let bytes = straight_samples::<255, _>(image, |v| v as u8);
         enc.write_image(&bytes, w, h, ExtendedColorType::Rgba8)
     };
     res.map_err(|e| Error::Io(format!("PNG encoding failed: {e}")))?;
@@ -298,4 +313,57 @@ fn sync_folder(target: &Path) {
     }
     #[cfg(not(unix))]
     let _ = target;
+}
+
+#[cfg(all(test, feature = "png"))]
+mod tests {
+    use super::*;
+
+    /// The straightforward conversion: an early return for no alpha, a division per
+    /// channel, a rounding per channel.
+    fn reference(p: [f32; 4], max: f32) -> [u32; 4] {
+        let a = p[3].clamp(0.0, 1.0);
+        if a.is_nan() || a <= 0.0 {
+            return [0; 4];
+        }
+        let s = [p[0] / a, p[1] / a, p[2] / a, a];
+        s.map(|v| (v.clamp(0.0, 1.0) * max).round() as u32)
+    }
+
+    #[test]
+    fn straight_samples_match_the_per_pixel_conversion() {
+        let mut data = vec![
+            [0.0; 4],
+            [0.3, 0.2, 0.1, 0.0],
+            [f32::NAN, 0.5, 0.5, 0.5],
+            [0.5, 0.5, 0.5, f32::NAN],
+            [1.5, -0.2, 0.7, 1.2],
+            [1e-30, 2e-30, 3e-30, 4e-30],
+            [0.25, 0.5, 0.75, 1.0],
+        ];
+        // Values at and next to the rounding points of 8 and 16 bits.
+        for i in 0..4000u32 {
+            let v = (i as f32 + 0.5) / 255.0 * 0.25 + (i % 7) as f32 * 1e-7;
+            let a = 0.25 + (i % 3) as f32 * 0.3;
+            data.push([v * a, (1.0 - v) * a, v.min(1.0) * a * 0.5, a]);
+        }
+        let image = Image {
+            width: data.len() as u32,
+            height: 1,
+            data,
+        };
+        for (max, sixteen) in [(255.0, false), (65535.0, true)] {
+            let got = match sixteen {
+                false => straight_samples::<255, _>(&image, |v| v),
+                true => straight_samples::<65535, _>(&image, |v| v),
+            };
+            for (i, p) in image.data.iter().enumerate() {
+                assert_eq!(
+                    got[4 * i..4 * i + 4],
+                    reference(*p, max),
+                    "pixel {p:?}, 16-bit {sixteen}"
+                );
+            }
+        }
+    }
 }

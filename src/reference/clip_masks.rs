@@ -10,7 +10,8 @@
 //! for the render; their bytes count against the reference's memory limit before each is
 //! made.
 
-use super::{check_bytes, to_skia_path, within_reach, Limits};
+use super::items::{to_skia_path, within_reach};
+use super::{check_bytes, Limits};
 use crate::pipeline::{outline, ClipEntry};
 use crate::scene::ClipPath;
 use crate::{FillRule, Result, Style};

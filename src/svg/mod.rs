@@ -104,7 +104,7 @@ pub fn parse_with(text: &str, budget: &Budget) -> Result<Document> {
     parse_with_options(text, budget, &Options::default())
 }
 
-/// [`parse_with`], reading `<image>` files as `options` allow (see [`image`] for what is
+/// [`parse_with`], reading `<image>` files as `options` allow (see [`Options`] for what is
 /// read and what is charged: decoded images are charged from their header before they are
 /// decoded, SVG images are parsed with the same budget).
 pub fn parse_with_options(text: &str, budget: &Budget, options: &Options) -> Result<Document> {

@@ -22,49 +22,89 @@ use std::ops::Range;
 /// The samples of one pixel, at most 64, grouped by their sample row.
 #[derive(Clone, Debug)]
 pub(crate) struct SampleSet {
-    rows: Vec<SampleRow>,
     full: u64,
     count: u32,
-    /// The rows' `y` offsets, and `rows_before[j]`: the samples of the rows before row `j`
-    /// (`rows.len() + 1` masks).
+    /// The sample rows' `y` offsets (ascending), and `rows_before[j]`: the samples of the
+    /// rows before row `j` (`rows + 1` masks).
     ys: Offsets,
     rows_before: Vec<u64>,
     /// Every sample's `x` offset, ascending, and `right_of[i]`: the samples from the `i`-th
     /// of them on (`count + 1` masks).
-    xs: Offsets,
+    by_x: Offsets,
     right_of: Vec<u64>,
     /// Each sample's offsets, by its bit.
     sample_x: [f64; 64],
     sample_y: [f64; 64],
+    /// The samples of row `j` are `row_start[j]..row_start[j + 1]` of `xs` (their `x`
+    /// offsets, ascending) and `bits` (their masks).
+    row_start: Vec<u32>,
+    xs: Vec<f64>,
+    bits: Vec<u64>,
+    /// Whether every `x` offset is at most `1 − 2⁻³⁰`, which [`pixel_from`] needs.
+    xs_clear_of_one: bool,
 }
 
 /// Sample offsets in `[0, 1)`, ascending, with a table that finds where `base + offset`
-/// passes a value in a step or two.
+/// passes a value in one look-up (or a step or two).
 #[derive(Clone, Debug)]
 struct Offsets {
     values: Vec<f64>,
-    /// `guess[k]`: how many offsets are below `k / GUESS_STEPS`.
-    guess: Vec<u8>,
+    /// `table[k]` (`k ≤ STEPS`): how many offsets are below `k / STEPS`, with
+    /// [`AMBIGUOUS`] set when an offset lies in the cells `k − 1 ..= k + 1` of width
+    /// `1 / STEPS`.
+    table: Vec<u8>,
 }
 
-/// The resolution of [`Offsets::guess`].
-const GUESS_STEPS: usize = 256;
+/// The resolution of [`Offsets::table`] (a power of two, so `(v − base) · STEPS` is exact).
+const STEPS: usize = 1024;
+/// The flag of a table cell that needs the comparisons themselves.
+const AMBIGUOUS: u8 = 0x80;
+/// Bases below this (pixel rows and columns) leave `base + offset` within `2⁻³²` of the
+/// true sum, far less than a table cell.
+const BASE_LIMIT: f64 = (1u64 << 20) as f64;
 
 impl Offsets {
     fn new(values: Vec<f64>) -> Offsets {
-        let guess = (0..=GUESS_STEPS)
-            .map(|k| values.partition_point(|&v| v < k as f64 / GUESS_STEPS as f64) as u8)
+        let mut table: Vec<u8> = (0..=STEPS)
+            .map(|k| values.partition_point(|&v| v < k as f64 / STEPS as f64) as u8)
             .collect();
-        Offsets { values, guess }
+        for &v in &values {
+            let k = (v * STEPS as f64) as usize;
+            for cell in &mut table[k.saturating_sub(1)..(k + 2).min(STEPS + 1)] {
+                *cell |= AMBIGUOUS;
+            }
+        }
+        Offsets { values, table }
     }
 
-    /// The number of offsets `s` with `base + s < v` (the comparison as written, in f64):
-    /// the table's guess from `v − base`, then moved while the comparison disagrees (it is
-    /// monotone in `s`, so the result is exact whatever the guess).
-    #[inline]
+    /// The number of offsets `s` with `base + s < v` (the comparison as written, in f64).
+    ///
+    /// With `d = v − base` in cell `k = ⌊d · STEPS⌋` (`d` exact up to 2⁻⁵³, the product
+    /// exact) and no offset in cells `k − 1 ..= k + 1`, every offset is either below
+    /// `d − 1/STEPS` or above `d + 1/STEPS`, farther than the rounding of `base + s`
+    /// (below 2⁻³² for `base < 2²⁰`) can move it: the comparison holds exactly for the
+    /// offsets below `k / STEPS`, the table's count. Otherwise the count is moved from
+    /// the table's while the comparison disagrees (it is monotone in `s`, so the result is
+    /// exact whatever the start).
+    #[inline(always)]
     fn first_not_below(&self, base: f64, v: f64) -> usize {
-        let t = ((v - base) * GUESS_STEPS as f64).clamp(0.0, GUESS_STEPS as f64);
-        let mut j = self.guess[t as usize] as usize;
+        let t = (v - base) * STEPS as f64;
+        if t >= 0.0 && t < STEPS as f64 && base < BASE_LIMIT {
+            // In range, so the conversion truncates: ⌊t⌋.
+            let e = self.table[t as i32 as usize];
+            if e & AMBIGUOUS == 0 {
+                return e as usize;
+            }
+        }
+        self.first_not_below_by_steps(base, v)
+    }
+
+    /// [`Offsets::first_not_below`] from the table's count, moved step by step.
+    #[cold]
+    #[inline(never)]
+    fn first_not_below_by_steps(&self, base: f64, v: f64) -> usize {
+        let t = ((v - base) * STEPS as f64).clamp(0.0, STEPS as f64);
+        let mut j = (self.table[t as usize] & !AMBIGUOUS) as usize;
         while j > 0 && base + self.values[j - 1] >= v {
             j -= 1;
         }
@@ -73,15 +113,6 @@ impl Offsets {
         }
         j
     }
-}
-
-/// The samples sharing one `y` offset, sorted by `x`.
-#[derive(Clone, Debug)]
-struct SampleRow {
-    y: f64,
-    xs: Vec<f64>,
-    bits: Vec<u64>,
-    full: u64,
 }
 
 impl SampleSet {
@@ -125,28 +156,20 @@ impl SampleSet {
             let (p, q) = (points[a], points[b]);
             p[1].total_cmp(&q[1]).then(p[0].total_cmp(&q[0]))
         });
-        let mut rows: Vec<SampleRow> = Vec::new();
+        let count = points.len() as u32;
+        let (mut ys, mut rows_before, mut row_start) = (Vec::new(), vec![0u64], vec![0u32]);
+        let (mut xs, mut bits) = (Vec::new(), Vec::new());
         for i in order {
             let [x, y] = points[i];
-            let bit = 1u64 << i;
-            match rows.last_mut() {
-                Some(r) if r.y == y => {
-                    r.xs.push(x);
-                    r.bits.push(bit);
-                    r.full |= bit;
-                }
-                _ => rows.push(SampleRow {
-                    y,
-                    xs: vec![x],
-                    bits: vec![bit],
-                    full: bit,
-                }),
+            if ys.last() != Some(&y) {
+                ys.push(y);
+                rows_before.push(rows_before[rows_before.len() - 1]);
+                row_start.push(row_start[row_start.len() - 1]);
             }
-        }
-        let count = points.len() as u32;
-        let mut rows_before = vec![0u64];
-        for r in &rows {
-            rows_before.push(rows_before[rows_before.len() - 1] | r.full);
+            *rows_before.last_mut().expect("a row") |= 1 << i;
+            *row_start.last_mut().expect("a row") += 1;
+            xs.push(x);
+            bits.push(1u64 << i);
         }
         let mut by_x: Vec<usize> = (0..points.len()).collect();
         by_x.sort_by(|&a, &b| points[a][0].total_cmp(&points[b][0]));
@@ -165,20 +188,24 @@ impl SampleSet {
                 (1 << count) - 1
             },
             count,
-            ys: Offsets::new(rows.iter().map(|r| r.y).collect()),
+            ys: Offsets::new(ys),
             rows_before,
-            xs: Offsets::new(by_x.iter().map(|&i| points[i][0]).collect()),
+            by_x: Offsets::new(by_x.iter().map(|&i| points[i][0]).collect()),
             right_of,
             sample_x,
             sample_y,
-            rows,
+            row_start,
+            xs_clear_of_one: xs.iter().all(|&x| x <= 1.0 - 2f64.powi(-30)),
+            xs,
+            bits,
         }
     }
 
     /// The samples whose position `c + s` in pixel column `c` is at or right of `x`
     /// (the same float comparison as [`first_at`]'s).
+    #[inline]
     fn at_or_right_of(&self, c: f64, x: f64) -> u64 {
-        self.right_of[self.xs.first_not_below(c, x)]
+        self.right_of[self.by_x.first_not_below(c, x)]
     }
 
     /// The mask of every sample.
@@ -230,15 +257,107 @@ struct Crossing {
     dir: i32,
 }
 
+/// Crossings of consecutive segments gathered into one or two: those of one direction in
+/// one pixel row (`row`, of the call) that change the winding from pixel `pixel` (samples
+/// `at[0]`) or `pixel + 1` (`at[1]`). Crossings `(p, A, d)` and `(p, B, d)` with
+/// `A ∩ B = ∅` change every sample's winding as `(p, A ∪ B, d)` does, so a chain of short
+/// segments through a pixel adds one or two crossings to its row, not one per sample.
+#[derive(Clone, Copy, Debug)]
+struct Gather {
+    row: usize,
+    dir: i32,
+    pixel: u32,
+    at: [u64; 2],
+}
+
+impl Gather {
+    /// Nothing gathered.
+    const NONE: Gather = Gather {
+        row: usize::MAX,
+        dir: 0,
+        pixel: 0,
+        at: [0; 2],
+    };
+
+    /// Add the crossings of samples `at[k]` in row `row`, changing their winding by `dir`
+    /// from pixel `p + k` on (`p + 1 < width` when `at[1]` is not empty); the crossings
+    /// gathered so far go to `crossings` first when these cannot join them.
+    #[inline]
+    fn add_pair(
+        &mut self,
+        crossings: &mut [Vec<Crossing>],
+        (row, dir, p): (usize, i32, u32),
+        at: [u64; 2],
+    ) {
+        if row == self.row
+            && dir == self.dir
+            && p == self.pixel
+            && (self.at[0] & at[0]) | (self.at[1] & at[1]) == 0
+        {
+            self.at = [self.at[0] | at[0], self.at[1] | at[1]];
+            return;
+        }
+        self.flush(crossings);
+        *self = Gather {
+            row,
+            dir,
+            pixel: p,
+            at,
+        };
+    }
+
+    /// Add the gathered crossings to their row.
+    #[inline]
+    fn flush(&self, crossings: &mut [Vec<Crossing>]) {
+        for (k, &bits) in self.at.iter().enumerate() {
+            if bits != 0 {
+                crossings[self.row].push(Crossing {
+                    bits,
+                    pixel: self.pixel + k as u32,
+                    dir: self.dir,
+                });
+            }
+        }
+    }
+}
+
+/// The first pixel `p` (of `0..width`) whose sample at offset `sx` is at or right of `x`,
+/// `p + sx ≥ x` (in f64, as [`first_at`] decides it), if there is one.
+///
+/// With `fast` (offsets at most `1 − 2⁻³⁰`, canvas below 2²⁰ pixels) and `0 ≤ x < width`,
+/// `c = ⌊x⌋` decides it in one comparison: `c + 1 + sx ≥ c + 1 > x` always, and
+/// `c − 1 + sx ≤ c − 2⁻³⁰` rounds to below `c ≤ x` (its ulp is at most 2⁻³²), so the
+/// answer is `c` when `c + sx ≥ x` and `c + 1` otherwise.
+#[inline]
+fn pixel_from(x: f64, sx: f64, width: u32, fast: bool) -> Option<u32> {
+    let p = if fast && x >= 0.0 && x < width as f64 {
+        let c = x as u32;
+        c + ((c as f64 + sx) < x) as u32
+    } else {
+        first_at(x, sx, width as i64).clamp(0, width as i64) as u32
+    };
+    (p < width).then_some(p)
+}
+
+/// The crossings `window[k]` of pixels `base + k` (changing winding by `dir`) added to `row`.
+#[inline]
+fn push_window(row: &mut Vec<Crossing>, base: u32, window: &[u64; 4], dir: i32) {
+    for (k, &bits) in window.iter().enumerate() {
+        if bits != 0 {
+            row.push(Crossing {
+                bits,
+                pixel: base + k as u32,
+                dir,
+            });
+        }
+    }
+}
+
 /// Scratch for computing masks.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct MaskSweep {
     /// Per pixel row of the call: its crossings.
     crossings: Vec<Vec<Crossing>>,
-    /// One segment's crossings of the sample rows of one pixel row: `(x, sample row)`.
-    at: Vec<(f64, u32)>,
-    /// The same, grouped by pixel, `(pixel, bits)`.
-    local: Vec<(u32, u64)>,
 }
 
 /// `⌈v⌉` for `v ≥ 0` (and 0 for NaN), without a libm call.
@@ -253,13 +372,13 @@ impl MaskSweep {
     ///
     /// Each segment is walked through the sample rows it meets (`top ≤ y < bottom`): where
     /// it crosses sample row `y` at `x`, the sample at offset `s` of pixel `p` is at or
-    /// right of the crossing exactly when `p ≥ ⌈x − s⌉` ([`first_at`]), so the crossing
+    /// right of the crossing exactly when `p ≥ ⌈x − s⌉` ([`pixel_from`]), so the crossing
     /// changes the winding of that sample in pixel `⌈x − s⌉` and every pixel right of it.
     /// Per pixel row the crossings are sorted by pixel and summed left to right into one
     /// winding per sample; between two crossing pixels the mask is constant, so it becomes
     /// one span (every sample inside) or one fragment per pixel. Cost: one `x` per segment
-    /// and sample row it meets, a sort of each pixel row's crossings, and the runs — never
-    /// the pixels of a run.
+    /// and sample row it meets, a sort of each pixel row's crossings (consecutive ones of
+    /// one pixel gathered into one, [`Gather`]), and the runs — never the pixels of a run.
     pub fn masks(
         &mut self,
         lines: &[Line],
@@ -275,10 +394,15 @@ impl MaskSweep {
         if self.crossings.len() < height {
             self.crossings.resize_with(height, Vec::new);
         }
-        for row in &mut self.crossings[..height] {
+        let crossings = &mut self.crossings[..height];
+        for row in crossings.iter_mut() {
             row.clear();
         }
         let (top_row, bottom_row) = (rows.start as f64, rows.end as f64);
+        let fast = set.xs_clear_of_one && width < 1 << 20;
+        let ys = &set.ys.values[..];
+        let (y_first, y_last) = (ys[0], ys[ys.len() - 1]);
+        let mut gather = Gather::NONE;
         for l in lines {
             let Some(seg) = Segment::new(l.p0, l.p1) else {
                 continue;
@@ -288,18 +412,84 @@ impl MaskSweep {
             let r0 = seg.top.y.max(top_row) as u32;
             let r1 = ceil_u32(seg.bottom.y.min(bottom_row));
             for r in r0..r1 {
-                self.crossings_in_row(&seg, r, width, set);
-                let dir = seg.dir;
-                self.crossings[(r - rows.start) as usize].extend(
-                    self.local
-                        .iter()
-                        .map(|&(pixel, bits)| Crossing { bits, pixel, dir }),
-                );
+                let ri = (r - rows.start) as usize;
+                // The sample rows met, `top ≤ r + y < bottom`: the offsets with
+                // `r + y < top` are skipped and those with `r + y < bottom` end the range.
+                // A segment through the whole pixel row meets them all, with no search
+                // (the comparisons are monotone in the offset).
+                let rf = r as f64;
+                let first = if seg.top.y <= rf + y_first {
+                    0
+                } else {
+                    set.ys.first_not_below(rf, seg.top.y)
+                };
+                let end = if rf + y_last < seg.bottom.y {
+                    ys.len()
+                } else {
+                    set.ys.first_not_below(rf, seg.bottom.y)
+                };
+                if first >= end {
+                    continue;
+                }
+                // The crossings lie between the end points' x (`x_at` clamps to them);
+                // and, `x_at` being monotone in y, between those of the first and the last
+                // row met, closer when the segment goes on beyond the pixel row.
+                let (lo, hi) = if seg.top.y >= rf && seg.bottom.y <= rf + 1.0 {
+                    (seg.top.x.min(seg.bottom.x), seg.top.x.max(seg.bottom.x))
+                } else {
+                    let xa = seg.x_at(rf + ys[first]);
+                    let xb = seg.x_at(rf + ys[end - 1]);
+                    (xa.min(xb), xa.max(xb))
+                };
+                let c = lo as u32;
+                if lo >= 0.0 && hi < (c + 1) as f64 && c < width {
+                    // All in pixel column c: a sample with c + s ≥ hi is at or right of
+                    // its crossing in pixel c, one with c + s < lo only from pixel c + 1
+                    // on (s < 1); only the samples between need their row's crossing.
+                    let met = set.rows_before[end] & !set.rows_before[first];
+                    let cf = c as f64;
+                    let mut at_c = met & set.at_or_right_of(cf, hi);
+                    let mut between = met & set.at_or_right_of(cf, lo) & !at_c;
+                    while between != 0 {
+                        let i = between.trailing_zeros() as usize;
+                        between &= between - 1;
+                        if cf + set.sample_x[i] >= seg.x_at(rf + set.sample_y[i]) {
+                            at_c |= 1 << i;
+                        }
+                    }
+                    let right = if c + 1 < width { met & !at_c } else { 0 };
+                    gather.add_pair(crossings, (ri, seg.dir, c), [at_c, right]);
+                    continue;
+                }
+                // Across pixel columns: each sample's own crossing, gathered in a window
+                // of four pixels.
+                let row = &mut crossings[ri];
+                let (mut base, mut window) = (u32::MAX, [0u64; 4]);
+                for j in first..end {
+                    let x = seg.x_at(rf + ys[j]);
+                    let samples = set.row_start[j] as usize..set.row_start[j + 1] as usize;
+                    for (&sx, &bit) in set.xs[samples.clone()].iter().zip(&set.bits[samples]) {
+                        let Some(p) = pixel_from(x, sx, width, fast) else {
+                            continue;
+                        };
+                        let k = p.wrapping_sub(base) as usize;
+                        if k < window.len() && base != u32::MAX {
+                            window[k] |= bit;
+                        } else {
+                            push_window(row, base, &window, seg.dir);
+                            (base, window) = (p, [bit, 0, 0, 0]);
+                        }
+                    }
+                }
+                push_window(row, base, &window, seg.dir);
             }
+        }
+        if gather.row != usize::MAX {
+            gather.flush(crossings);
         }
         let mut winding = [0i32; 64];
         let count = set.count as usize;
-        for (ry, crossings) in self.crossings[..height].iter_mut().enumerate() {
+        for (ry, crossings) in crossings.iter_mut().enumerate() {
             if crossings.is_empty() {
                 continue;
             }
@@ -340,90 +530,6 @@ impl MaskSweep {
             }
             // Parts right of the canvas were clipped away: inside up to its edge.
             emit(y, run_x, width, mask, set.full, out);
-        }
-    }
-
-    /// The crossings of `seg` with the sample rows of pixel row `r`, grouped by the pixel
-    /// each sample's winding changes from (`⌈x − s⌉`, pixels `0..width`), into `local`.
-    fn crossings_in_row(&mut self, seg: &Segment, r: u32, width: u32, set: &SampleSet) {
-        self.at.clear();
-        self.local.clear();
-        // The sample rows (sorted by y) the segment meets, `top ≤ r + y < bottom`.
-        let (rf, rows) = (r as f64, &set.rows[..]);
-        let first = set.ys.first_not_below(rf, seg.top.y);
-        let end = set.ys.first_not_below(rf, seg.bottom.y);
-        if first >= end {
-            return;
-        }
-        // `x_at` is monotone in y, so the crossings of the rows met lie between those of
-        // the first and the last of them.
-        let xa = seg.x_at(rf + rows[first].y);
-        let xb = seg.x_at(rf + rows[end - 1].y);
-        let (lo, hi) = (xa.min(xb), xa.max(xb));
-        if lo >= 0.0 && hi < width as f64 && lo as u32 == hi as u32 {
-            // All in pixel column c: a sample with c + s ≥ hi is at or right of its
-            // crossing in pixel c, one with c + s < lo only from pixel c + 1 on (s < 1);
-            // only the samples between need their row's crossing.
-            let met = set.rows_before[end] & !set.rows_before[first];
-            let c = lo as u32;
-            let cf = c as f64;
-            let mut in_c = met & set.at_or_right_of(cf, hi);
-            let mut between = met & set.at_or_right_of(cf, lo) & !in_c;
-            while between != 0 {
-                let i = between.trailing_zeros() as usize;
-                between &= between - 1;
-                if cf + set.sample_x[i] >= seg.x_at(rf + set.sample_y[i]) {
-                    in_c |= 1 << i;
-                }
-            }
-            if in_c != 0 {
-                self.local.push((c, in_c));
-            }
-            if met & !in_c != 0 && c + 1 < width {
-                self.local.push((c + 1, met & !in_c));
-            }
-            return;
-        }
-        for (j, row) in rows[first..end].iter().enumerate() {
-            let x = seg.x_at(rf + row.y);
-            self.at.push((x, (first + j) as u32));
-        }
-        if lo >= 0.0 && hi < width as f64 && hi - lo < 2.0 {
-            // Every crossing lies in columns c₀ = ⌊lo⌋ .. c₀ + 2, so each sample's first
-            // pixel at or right of it is c₀ + k, k ≤ 3 (a sample offset is below 1).
-            let c0 = lo as u32;
-            let mut by_pixel = [0u64; 4];
-            for &(x, j) in &self.at {
-                let row = &set.rows[j as usize];
-                for (&sx, &bit) in row.xs.iter().zip(&row.bits) {
-                    let mut k = 0;
-                    while (c0 + k) as f64 + sx < x {
-                        k += 1;
-                    }
-                    by_pixel[k as usize] |= bit;
-                }
-            }
-            for (k, &bits) in by_pixel.iter().enumerate() {
-                let p = c0 + k as u32;
-                if bits != 0 && p < width {
-                    self.local.push((p, bits));
-                }
-            }
-            return;
-        }
-        let w = width as i64;
-        for &(x, j) in &self.at {
-            let row = &set.rows[j as usize];
-            for (&sx, &bit) in row.xs.iter().zip(&row.bits) {
-                let p = first_at(x, sx, w).max(0);
-                if p >= w {
-                    continue;
-                }
-                match self.local.iter_mut().find(|e| e.0 == p as u32) {
-                    Some(e) => e.1 |= bit,
-                    None => self.local.push((p as u32, bit)),
-                }
-            }
         }
     }
 }
@@ -500,9 +606,9 @@ mod tests {
         for pattern in [Pattern::Rgss, Pattern::Grid, Pattern::Rooks] {
             let set = SampleSet::for_pattern(pattern, 16, "t").unwrap();
             let mut points = vec![[0.0; 2]; 16];
-            for row in &set.rows {
-                for (&x, &bit) in row.xs.iter().zip(&row.bits) {
-                    points[bit.trailing_zeros() as usize] = [x, row.y];
+            for (j, &y) in set.ys.values.iter().enumerate() {
+                for k in set.row_start[j] as usize..set.row_start[j + 1] as usize {
+                    points[set.bits[k].trailing_zeros() as usize] = [set.xs[k], y];
                 }
             }
             for case in 0..40 {

@@ -110,6 +110,8 @@ impl Drop for SampleCompositor<'_> {
 
 /// Bytes charged per state (its vector and, on average, a few parts).
 const STATE_BYTES: u64 = 24 + 4 * 24;
+/// States are charged this many at a time.
+const STATES_PER_CHARGE: usize = 64;
 
 impl<'a> SampleCompositor<'a> {
     /// A compositor onto `base` (rows `rows`, row-major) with `count` samples per pixel
@@ -175,6 +177,7 @@ impl<'a> SampleCompositor<'a> {
     }
 
     /// A new state holding `parts`.
+    #[inline]
     fn new_state(&mut self, parts: &[(u64, [f32; 4])]) -> Result<u32> {
         if let Some(i) = self.free.pop() {
             let s = &mut self.states[i as usize];
@@ -182,7 +185,9 @@ impl<'a> SampleCompositor<'a> {
             s.extend_from_slice(parts);
             return Ok(i);
         }
-        self.charge("per-sample state", STATE_BYTES)?;
+        if self.used % STATES_PER_CHARGE == 0 {
+            self.charge("per-sample state", STATE_BYTES * STATES_PER_CHARGE as u64)?;
+        }
         if self.used == self.states.len() {
             self.states.push(Vec::new());
         }
@@ -268,8 +273,11 @@ impl<'a> SampleCompositor<'a> {
     /// The samples `mask` (neither none nor all) of pixel `(x, y)` covered by `paint`.
     pub fn fragment(&mut self, y: u32, x: u32, mask: u64, paint: [f32; 4]) -> Result<()> {
         let d = self.depth;
-        self.ensure_pixels(d)?;
-        self.ensure(d)?;
+        let layer = &self.layers[d];
+        if layer.index.is_empty() || d > 0 && (layer.pixels.is_empty() || layer.dirty.is_none()) {
+            self.ensure_pixels(d)?;
+            self.ensure(d)?;
+        }
         let ry = y - self.rows.start;
         let i = (ry * self.width + x) as usize;
         if let Some(dirty) = &mut self.layers[d].dirty {

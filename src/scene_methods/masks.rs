@@ -400,10 +400,13 @@ impl MaskSweep {
         }
         let (top_row, bottom_row) = (rows.start as f64, rows.end as f64);
         let fast = set.xs_clear_of_one && width < 1 << 20;
-        let ys = &set.ys.values[..];
-        let (y_first, y_last) = (ys[0], ys[ys.len() - 1]);
         let mut gather = Gather::NONE;
         for l in lines {
+            // Segments that end above the rows or start below them meet none.
+            let (y0, y1) = (l.p0.y, l.p1.y);
+            if (y0 <= top_row && y1 <= top_row) || (y0 >= bottom_row && y1 >= bottom_row) {
+                continue;
+            }
             let Some(seg) = Segment::new(l.p0, l.p1) else {
                 continue;
             };
@@ -411,77 +414,15 @@ impl MaskSweep {
             // truncates, which is ⌊·⌋ here, and takes NaN to 0).
             let r0 = seg.top.y.max(top_row) as u32;
             let r1 = ceil_u32(seg.bottom.y.min(bottom_row));
-            for r in r0..r1 {
-                let ri = (r - rows.start) as usize;
-                // The sample rows met, `top ≤ r + y < bottom`: the offsets with
-                // `r + y < top` are skipped and those with `r + y < bottom` end the range.
-                // A segment through the whole pixel row meets them all, with no search
-                // (the comparisons are monotone in the offset).
-                let rf = r as f64;
-                let first = if seg.top.y <= rf + y_first {
-                    0
-                } else {
-                    set.ys.first_not_below(rf, seg.top.y)
-                };
-                let end = if rf + y_last < seg.bottom.y {
-                    ys.len()
-                } else {
-                    set.ys.first_not_below(rf, seg.bottom.y)
-                };
-                if first >= end {
-                    continue;
+            if r1 == r0 + 1 {
+                // The common case, a segment within one pixel row, without a loop.
+                let ri = (r0 - rows.start) as usize;
+                segment_row(&seg, (r0, ri), set, (width, fast), crossings, &mut gather);
+            } else {
+                for r in r0..r1 {
+                    let ri = (r - rows.start) as usize;
+                    segment_row(&seg, (r, ri), set, (width, fast), crossings, &mut gather);
                 }
-                // The crossings lie between the end points' x (`x_at` clamps to them);
-                // and, `x_at` being monotone in y, between those of the first and the last
-                // row met, closer when the segment goes on beyond the pixel row.
-                let (lo, hi) = if seg.top.y >= rf && seg.bottom.y <= rf + 1.0 {
-                    (seg.top.x.min(seg.bottom.x), seg.top.x.max(seg.bottom.x))
-                } else {
-                    let xa = seg.x_at(rf + ys[first]);
-                    let xb = seg.x_at(rf + ys[end - 1]);
-                    (xa.min(xb), xa.max(xb))
-                };
-                let c = lo as u32;
-                if lo >= 0.0 && hi < (c + 1) as f64 && c < width {
-                    // All in pixel column c: a sample with c + s ≥ hi is at or right of
-                    // its crossing in pixel c, one with c + s < lo only from pixel c + 1
-                    // on (s < 1); only the samples between need their row's crossing.
-                    let met = set.rows_before[end] & !set.rows_before[first];
-                    let cf = c as f64;
-                    let mut at_c = met & set.at_or_right_of(cf, hi);
-                    let mut between = met & set.at_or_right_of(cf, lo) & !at_c;
-                    while between != 0 {
-                        let i = between.trailing_zeros() as usize;
-                        between &= between - 1;
-                        if cf + set.sample_x[i] >= seg.x_at(rf + set.sample_y[i]) {
-                            at_c |= 1 << i;
-                        }
-                    }
-                    let right = if c + 1 < width { met & !at_c } else { 0 };
-                    gather.add_pair(crossings, (ri, seg.dir, c), [at_c, right]);
-                    continue;
-                }
-                // Across pixel columns: each sample's own crossing, gathered in a window
-                // of four pixels.
-                let row = &mut crossings[ri];
-                let (mut base, mut window) = (u32::MAX, [0u64; 4]);
-                for j in first..end {
-                    let x = seg.x_at(rf + ys[j]);
-                    let samples = set.row_start[j] as usize..set.row_start[j + 1] as usize;
-                    for (&sx, &bit) in set.xs[samples.clone()].iter().zip(&set.bits[samples]) {
-                        let Some(p) = pixel_from(x, sx, width, fast) else {
-                            continue;
-                        };
-                        let k = p.wrapping_sub(base) as usize;
-                        if k < window.len() && base != u32::MAX {
-                            window[k] |= bit;
-                        } else {
-                            push_window(row, base, &window, seg.dir);
-                            (base, window) = (p, [bit, 0, 0, 0]);
-                        }
-                    }
-                }
-                push_window(row, base, &window, seg.dir);
             }
         }
         if gather.row != usize::MAX {
@@ -532,6 +473,96 @@ impl MaskSweep {
             emit(y, run_x, width, mask, set.full, out);
         }
     }
+}
+
+/// The crossings of `seg` with the sample rows of pixel row `r` (row `ri` of the call),
+/// into `gather` or the row's `crossings` (see [`MaskSweep::masks`]), on a canvas `width`
+/// wide (`fast`: [`pixel_from`]'s condition).
+#[inline(always)]
+fn segment_row(
+    seg: &Segment,
+    (r, ri): (u32, usize),
+    set: &SampleSet,
+    (width, fast): (u32, bool),
+    crossings: &mut [Vec<Crossing>],
+    gather: &mut Gather,
+) {
+    let ys = &set.ys.values[..];
+    let (y_first, y_last) = (ys[0], ys[ys.len() - 1]);
+    // The sample rows met, `top ≤ r + y < bottom`: the offsets with
+    // `r + y < top` are skipped and those with `r + y < bottom` end the range.
+    // A segment through the whole pixel row meets them all, with no search
+    // (the comparisons are monotone in the offset).
+    let rf = r as f64;
+    let first = if seg.top.y <= rf + y_first {
+        0
+    } else {
+        set.ys.first_not_below(rf, seg.top.y)
+    };
+    let end = if rf + y_last < seg.bottom.y {
+        ys.len()
+    } else {
+        set.ys.first_not_below(rf, seg.bottom.y)
+    };
+    if first >= end {
+        return;
+    }
+    // The crossings lie between the end points' x (`x_at` clamps to them);
+    // and, `x_at` being monotone in y, between those of the first and the last
+    // row met, closer when the segment goes on beyond the pixel row.
+    let (lo, hi) = if seg.top.y >= rf && seg.bottom.y <= rf + 1.0 {
+        (seg.top.x.min(seg.bottom.x), seg.top.x.max(seg.bottom.x))
+    } else {
+        let xa = seg.x_at(rf + ys[first]);
+        let xb = seg.x_at(rf + ys[end - 1]);
+        (xa.min(xb), xa.max(xb))
+    };
+    let c = lo as u32;
+    if lo >= 0.0 && hi < (c + 1) as f64 && c < width {
+        // All in pixel column c: a sample with c + s ≥ hi is at or right of its
+        // crossing in pixel c, one with c + s < lo only from pixel c + 1 on (s < 1);
+        // only the samples between need their row's crossing.
+        let met = set.rows_before[end] & !set.rows_before[first];
+        let cf = c as f64;
+        // A few samples are tested one by one, more after the bracket's look-ups.
+        let (mut at_c, mut between) = if met.count_ones() <= 3 {
+            (0, met)
+        } else {
+            let at_c = met & set.at_or_right_of(cf, hi);
+            (at_c, met & set.at_or_right_of(cf, lo) & !at_c)
+        };
+        while between != 0 {
+            let i = between.trailing_zeros() as usize;
+            between &= between - 1;
+            if cf + set.sample_x[i] >= seg.x_at(rf + set.sample_y[i]) {
+                at_c |= 1 << i;
+            }
+        }
+        let right = if c + 1 < width { met & !at_c } else { 0 };
+        gather.add_pair(crossings, (ri, seg.dir, c), [at_c, right]);
+        return;
+    }
+    // Across pixel columns: each sample's own crossing, gathered in a window
+    // of four pixels.
+    let row = &mut crossings[ri];
+    let (mut base, mut window) = (u32::MAX, [0u64; 4]);
+    for j in first..end {
+        let x = seg.x_at(rf + ys[j]);
+        let samples = set.row_start[j] as usize..set.row_start[j + 1] as usize;
+        for (&sx, &bit) in set.xs[samples.clone()].iter().zip(&set.bits[samples]) {
+            let Some(p) = pixel_from(x, sx, width, fast) else {
+                continue;
+            };
+            let k = p.wrapping_sub(base) as usize;
+            if k < window.len() && base != u32::MAX {
+                window[k] |= bit;
+            } else {
+                push_window(row, base, &window, seg.dir);
+                (base, window) = (p, [bit, 0, 0, 0]);
+            }
+        }
+    }
+    push_window(row, base, &window, seg.dir);
 }
 
 /// The run of pixels `x0..x1` of row `y` with `mask`, as a span or fragments.

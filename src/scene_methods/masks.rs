@@ -36,10 +36,12 @@ pub(crate) struct SampleSet {
     sample_x: [f64; 64],
     sample_y: [f64; 64],
     /// The samples of row `j` are `row_start[j]..row_start[j + 1]` of `xs` (their `x`
-    /// offsets, ascending) and `bits` (their masks).
+    /// offsets, ascending), `bits` (their masks) and `ys_of`.
     row_start: Vec<u32>,
     xs: Vec<f64>,
     bits: Vec<u64>,
+    /// The `y` offset of each of them.
+    ys_of: Vec<f64>,
     /// Whether every `x` offset is at most `1 − 2⁻³⁰`, which [`pixel_from`] needs.
     xs_clear_of_one: bool,
 }
@@ -158,7 +160,7 @@ impl SampleSet {
         });
         let count = points.len() as u32;
         let (mut ys, mut rows_before, mut row_start) = (Vec::new(), vec![0u64], vec![0u32]);
-        let (mut xs, mut bits) = (Vec::new(), Vec::new());
+        let (mut xs, mut bits, mut ys_of) = (Vec::new(), Vec::new(), Vec::new());
         for i in order {
             let [x, y] = points[i];
             if ys.last() != Some(&y) {
@@ -169,6 +171,7 @@ impl SampleSet {
             *rows_before.last_mut().expect("a row") |= 1 << i;
             *row_start.last_mut().expect("a row") += 1;
             xs.push(x);
+            ys_of.push(y);
             bits.push(1u64 << i);
         }
         let mut by_x: Vec<usize> = (0..points.len()).collect();
@@ -198,6 +201,7 @@ impl SampleSet {
             xs_clear_of_one: xs.iter().all(|&x| x <= 1.0 - 2f64.powi(-30)),
             xs,
             bits,
+            ys_of,
         }
     }
 
@@ -353,6 +357,71 @@ fn push_window(row: &mut Vec<Crossing>, base: u32, window: &[u64; 4], dir: i32) 
     }
 }
 
+/// The winding numbers of up to 64 samples, bit-sliced: `w = P − N` with `P` and `N` the
+/// counts of crossings of direction `+1` and `−1` so far, each held as binary planes
+/// (`pos[i]` has bit k set when bit i of sample k's `P` is 1). Adding 1 to the counts of a
+/// set of samples is a ripple carry through the planes, which stops at the first plane
+/// without a carry (after one or two, mostly); a sample's winding is nonzero exactly when
+/// its two counts differ in some plane. Exact for any number of crossings (a row holds
+/// far fewer than 2⁴⁰).
+#[derive(Clone, Debug)]
+struct Windings {
+    pos: [u64; PLANES],
+    neg: [u64; PLANES],
+    /// The planes in use (above them both counts are zero).
+    used: usize,
+}
+
+/// Binary digits of the crossing counts.
+const PLANES: usize = 40;
+
+impl Default for Windings {
+    fn default() -> Self {
+        Windings {
+            pos: [0; PLANES],
+            neg: [0; PLANES],
+            used: 0,
+        }
+    }
+}
+
+impl Windings {
+    /// Every winding zero.
+    fn clear(&mut self) {
+        self.pos[..self.used].fill(0);
+        self.neg[..self.used].fill(0);
+        self.used = 0;
+    }
+
+    /// Change the winding of the samples `bits` by `dir` (±1).
+    #[inline]
+    fn add(&mut self, bits: u64, dir: i32) {
+        let planes = if dir > 0 {
+            &mut self.pos
+        } else {
+            &mut self.neg
+        };
+        let (mut carry, mut i) = (bits, 0);
+        while carry != 0 {
+            let w = planes[i];
+            planes[i] = w ^ carry;
+            carry &= w;
+            i += 1;
+        }
+        self.used = self.used.max(i);
+    }
+
+    /// The samples whose winding is not zero.
+    #[inline]
+    fn nonzero(&self) -> u64 {
+        let mut m = 0;
+        for (p, n) in self.pos[..self.used].iter().zip(&self.neg[..self.used]) {
+            m |= p ^ n;
+        }
+        m
+    }
+}
+
 /// Scratch for computing masks.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct MaskSweep {
@@ -401,6 +470,7 @@ impl MaskSweep {
         let (top_row, bottom_row) = (rows.start as f64, rows.end as f64);
         let fast = set.xs_clear_of_one && width < 1 << 20;
         let mut gather = Gather::NONE;
+        let mut met_rows = MetRows::NONE;
         for l in lines {
             // Segments that end above the rows or start below them meet none.
             let (y0, y1) = (l.p0.y, l.p1.y);
@@ -411,32 +481,56 @@ impl MaskSweep {
                 continue;
             };
             // The pixel rows whose sample heights can meet `top ≤ y < bottom` (`as`
-            // truncates, which is ⌊·⌋ here, and takes NaN to 0).
-            let r0 = seg.top.y.max(top_row) as u32;
-            let r1 = ceil_u32(seg.bottom.y.min(bottom_row));
+            // truncates, which is ⌊·⌋ here; a NaN end takes every row, as `f64::max`
+            // and `f64::min` would).
+            let r0 = if seg.top.y > top_row {
+                seg.top.y
+            } else {
+                top_row
+            } as u32;
+            let r1 = ceil_u32(if seg.bottom.y < bottom_row {
+                seg.bottom.y
+            } else {
+                bottom_row
+            });
             if r1 == r0 + 1 {
                 // The common case, a segment within one pixel row, without a loop.
                 let ri = (r0 - rows.start) as usize;
-                segment_row(&seg, (r0, ri), set, (width, fast), crossings, &mut gather);
+                segment_row(
+                    &seg,
+                    (r0, ri),
+                    set,
+                    (width, fast),
+                    crossings,
+                    &mut gather,
+                    &mut met_rows,
+                );
             } else {
                 for r in r0..r1 {
                     let ri = (r - rows.start) as usize;
-                    segment_row(&seg, (r, ri), set, (width, fast), crossings, &mut gather);
+                    segment_row(
+                        &seg,
+                        (r, ri),
+                        set,
+                        (width, fast),
+                        crossings,
+                        &mut gather,
+                        &mut met_rows,
+                    );
                 }
             }
         }
         if gather.row != usize::MAX {
             gather.flush(crossings);
         }
-        let mut winding = [0i32; 64];
-        let count = set.count as usize;
+        let mut winding = Windings::default();
         for (ry, crossings) in crossings.iter_mut().enumerate() {
             if crossings.is_empty() {
                 continue;
             }
             let y = rows.start + ry as u32;
             crossings.sort_unstable_by_key(|c| c.pixel);
-            winding[..count].fill(0);
+            winding.clear();
             // The run being built: its first pixel and its mask.
             let (mut run_x, mut mask) = (0u32, 0u64);
             let mut i = 0;
@@ -449,20 +543,12 @@ impl MaskSweep {
                     if rule == FillRule::EvenOdd {
                         // Each crossing flips the parity of its samples.
                         m ^= c.bits;
-                        continue;
+                    } else {
+                        winding.add(c.bits, c.dir);
                     }
-                    let mut bits = c.bits;
-                    while bits != 0 {
-                        let k = bits.trailing_zeros() as usize;
-                        let bit = bits & bits.wrapping_neg();
-                        bits ^= bit;
-                        winding[k] += c.dir;
-                        if winding[k] != 0 {
-                            m |= bit;
-                        } else {
-                            m &= !bit;
-                        }
-                    }
+                }
+                if rule != FillRule::EvenOdd {
+                    m = winding.nonzero();
                 }
                 if m != mask {
                     emit(y, run_x, x, mask, set.full, out);
@@ -473,6 +559,28 @@ impl MaskSweep {
             emit(y, run_x, width, mask, set.full, out);
         }
     }
+}
+
+/// The sample rows `first..end` that the previous segment met in pixel row `r`, between
+/// its ends' heights `top` and `bottom`.
+#[derive(Clone, Copy, Debug)]
+struct MetRows {
+    r: u32,
+    top: f64,
+    bottom: f64,
+    first: usize,
+    end: usize,
+}
+
+impl MetRows {
+    /// No previous segment.
+    const NONE: MetRows = MetRows {
+        r: u32::MAX,
+        top: f64::NAN,
+        bottom: f64::NAN,
+        first: 0,
+        end: 0,
+    };
 }
 
 /// The crossings of `seg` with the sample rows of pixel row `r` (row `ri` of the call),
@@ -486,6 +594,7 @@ fn segment_row(
     (width, fast): (u32, bool),
     crossings: &mut [Vec<Crossing>],
     gather: &mut Gather,
+    met_rows: &mut MetRows,
 ) {
     let ys = &set.ys.values[..];
     let (y_first, y_last) = (ys[0], ys[ys.len() - 1]);
@@ -493,16 +602,29 @@ fn segment_row(
     // `r + y < top` are skipped and those with `r + y < bottom` end the range.
     // A segment through the whole pixel row meets them all, with no search
     // (the comparisons are monotone in the offset).
+    // Consecutive segments of a chain share an end, whose look-up in the same pixel row
+    // has the same answer: the previous segment's is taken.
     let rf = r as f64;
     let first = if seg.top.y <= rf + y_first {
         0
+    } else if met_rows.r == r && met_rows.bottom == seg.top.y {
+        met_rows.end
     } else {
         set.ys.first_not_below(rf, seg.top.y)
     };
     let end = if rf + y_last < seg.bottom.y {
         ys.len()
+    } else if met_rows.r == r && met_rows.top == seg.bottom.y {
+        met_rows.first
     } else {
         set.ys.first_not_below(rf, seg.bottom.y)
+    };
+    *met_rows = MetRows {
+        r,
+        top: seg.top.y,
+        bottom: seg.bottom.y,
+        first,
+        end,
     };
     if first >= end {
         return;
@@ -546,20 +668,22 @@ fn segment_row(
     // of four pixels.
     let row = &mut crossings[ri];
     let (mut base, mut window) = (u32::MAX, [0u64; 4]);
-    for j in first..end {
-        let x = seg.x_at(rf + ys[j]);
-        let samples = set.row_start[j] as usize..set.row_start[j + 1] as usize;
-        for (&sx, &bit) in set.xs[samples.clone()].iter().zip(&set.bits[samples]) {
-            let Some(p) = pixel_from(x, sx, width, fast) else {
-                continue;
-            };
-            let k = p.wrapping_sub(base) as usize;
-            if k < window.len() && base != u32::MAX {
-                window[k] |= bit;
-            } else {
-                push_window(row, base, &window, seg.dir);
-                (base, window) = (p, [bit, 0, 0, 0]);
-            }
+    let samples = set.row_start[first] as usize..set.row_start[end] as usize;
+    let (sy, sx, bits) = (
+        &set.ys_of[samples.clone()],
+        &set.xs[samples.clone()],
+        &set.bits[samples],
+    );
+    for ((&sy, &sx), &bit) in sy.iter().zip(sx).zip(bits) {
+        let Some(p) = pixel_from(seg.x_at(rf + sy), sx, width, fast) else {
+            continue;
+        };
+        let k = p.wrapping_sub(base) as usize;
+        if k < window.len() && base != u32::MAX {
+            window[k] |= bit;
+        } else {
+            push_window(row, base, &window, seg.dir);
+            (base, window) = (p, [bit, 0, 0, 0]);
         }
     }
     push_window(row, base, &window, seg.dir);

@@ -25,8 +25,102 @@ use std::ops::Range;
 /// No per-sample state: the pixel is uniform.
 const NONE: u32 = u32::MAX;
 
-/// Disjoint sample masks with their colours (premultiplied), together every sample.
-type Parts = Vec<(u64, [f32; 4])>;
+/// One part of a pixel: a sample mask and its colour (premultiplied).
+type Part = (u64, [f32; 4]);
+
+/// Disjoint sample masks with their colours, together every sample.
+type Parts = Vec<Part>;
+
+/// How many parts a state holds without a heap allocation.
+const INLINE: usize = 3;
+
+/// A pixel's parts, in the order a `Vec` would keep them: up to [`INLINE`] held in place
+/// (most pixels have two: one fragment over what was below), more in `spill`.
+#[derive(Clone, Debug, Default)]
+struct PartList {
+    len: usize,
+    inline: [Part; INLINE],
+    /// Every part when there are more than [`INLINE`].
+    spill: Vec<Part>,
+}
+
+impl PartList {
+    fn as_slice(&self) -> &[Part] {
+        if self.len <= INLINE {
+            &self.inline[..self.len]
+        } else {
+            &self.spill
+        }
+    }
+
+    fn as_mut_slice(&mut self) -> &mut [Part] {
+        if self.len <= INLINE {
+            &mut self.inline[..self.len]
+        } else {
+            &mut self.spill
+        }
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+        self.spill.clear();
+    }
+
+    fn push(&mut self, part: Part) {
+        match self.len {
+            n if n < INLINE => self.inline[n] = part,
+            INLINE => {
+                self.spill.clear();
+                self.spill.extend_from_slice(&self.inline);
+                self.spill.push(part);
+            }
+            _ => self.spill.push(part),
+        }
+        self.len += 1;
+    }
+
+    fn extend_from_slice(&mut self, parts: &[Part]) {
+        for &p in parts {
+            self.push(p);
+        }
+    }
+}
+
+/// The parts of a pixel as [`merge`] edits them.
+trait PartsMut {
+    fn parts(&mut self) -> &mut [Part];
+    /// Remove part `j`, the last taking its place (`Vec::swap_remove`).
+    fn swap_remove_part(&mut self, j: usize);
+}
+
+impl PartsMut for Parts {
+    fn parts(&mut self) -> &mut [Part] {
+        self
+    }
+
+    fn swap_remove_part(&mut self, j: usize) {
+        self.swap_remove(j);
+    }
+}
+
+impl PartsMut for PartList {
+    fn parts(&mut self) -> &mut [Part] {
+        self.as_mut_slice()
+    }
+
+    fn swap_remove_part(&mut self, j: usize) {
+        if self.len <= INLINE {
+            self.inline[j] = self.inline[self.len - 1];
+        } else {
+            self.spill.swap_remove(j);
+            if self.len - 1 == INLINE {
+                self.inline.copy_from_slice(&self.spill);
+                self.spill.clear();
+            }
+        }
+        self.len -= 1;
+    }
+}
 
 /// Pixels `x0..x1 × y0..y1` (band-relative rows) written to in a layer.
 #[derive(Clone, Copy, Debug)]
@@ -66,6 +160,9 @@ struct Layer {
     pixels: Vec<[f32; 4]>,
     index: Vec<u32>,
     dirty: Option<Dirty>,
+    /// The base layer only: every pixel given a state (some more than once, some since
+    /// made uniform again), so that [`SampleCompositor::finish`] visits those alone.
+    touched: Vec<u32>,
 }
 
 /// What one worker's compositors leave for the next band: their layers and per-sample
@@ -73,7 +170,7 @@ struct Layer {
 #[derive(Debug, Default)]
 pub(crate) struct SamplePool {
     layers: Vec<Layer>,
-    states: Vec<Parts>,
+    states: Vec<PartList>,
     free: Vec<u32>,
 }
 
@@ -91,7 +188,7 @@ pub(crate) struct SampleCompositor<'a> {
     layers: Vec<Layer>,
     depth: usize,
     /// The states, of which the first `used` belong to this band.
-    states: Vec<Parts>,
+    states: Vec<PartList>,
     used: usize,
     free: Vec<u32>,
     budget: &'a Budget,
@@ -132,6 +229,7 @@ impl<'a> SampleCompositor<'a> {
             layer.pixels.clear();
             layer.index.clear();
             layer.dirty = None;
+            layer.touched.clear();
         }
         if layers.is_empty() {
             layers.push(Layer::default());
@@ -178,7 +276,7 @@ impl<'a> SampleCompositor<'a> {
 
     /// A new state holding `parts`.
     #[inline]
-    fn new_state(&mut self, parts: &[(u64, [f32; 4])]) -> Result<u32> {
+    fn new_state(&mut self, parts: &[Part]) -> Result<u32> {
         if let Some(i) = self.free.pop() {
             let s = &mut self.states[i as usize];
             s.clear();
@@ -189,7 +287,7 @@ impl<'a> SampleCompositor<'a> {
             self.charge("per-sample state", STATE_BYTES * STATES_PER_CHARGE as u64)?;
         }
         if self.used == self.states.len() {
-            self.states.push(Vec::new());
+            self.states.push(PartList::default());
         }
         let s = &mut self.states[self.used];
         s.clear();
@@ -247,11 +345,11 @@ impl<'a> SampleCompositor<'a> {
                 self.free.push(std::mem::replace(slot, NONE));
                 continue;
             }
-            for (_, c) in parts.iter_mut() {
+            for (_, c) in parts.as_mut_slice() {
                 over(c, paint);
             }
             if merge(parts) {
-                *px = parts[0].1;
+                *px = parts.as_slice()[0].1;
                 self.free.push(std::mem::replace(slot, NONE));
             }
         }
@@ -299,12 +397,15 @@ impl<'a> SampleCompositor<'a> {
             }
             let s = self.new_state(&[(mask, covered), (full & !mask, below)])?;
             self.layers[d].index[i] = s;
+            if d == 0 {
+                self.layers[0].touched.push(i as u32);
+            }
             return Ok(());
         }
         let parts = &mut self.states[slot as usize];
-        let n = parts.len();
+        let n = parts.len;
         for k in 0..n {
-            let (m, c) = parts[k];
+            let (m, c) = parts.as_slice()[k];
             let inter = m & mask;
             if inter == 0 {
                 continue;
@@ -312,14 +413,14 @@ impl<'a> SampleCompositor<'a> {
             let mut covered = c;
             over(&mut covered, paint);
             if inter == m {
-                parts[k].1 = covered;
+                parts.as_mut_slice()[k].1 = covered;
             } else {
-                parts[k].0 = m & !mask;
+                parts.as_mut_slice()[k].0 = m & !mask;
                 parts.push((inter, covered));
             }
         }
         if merge(parts) {
-            let c = parts[0].1;
+            let c = parts.as_slice()[0].1;
             self.set_uniform(d, i, c);
         }
         Ok(())
@@ -391,6 +492,7 @@ impl<'a> SampleCompositor<'a> {
                     src_parts.clear();
                     src_parts.extend(
                         self.states[src_slot as usize]
+                            .as_slice()
                             .iter()
                             .map(|&(m, c)| (m, c.map(|v| v * opacity))),
                     );
@@ -404,7 +506,7 @@ impl<'a> SampleCompositor<'a> {
                     };
                     dst_parts.push((full, dst));
                 } else {
-                    dst_parts.extend_from_slice(&self.states[dst_slot as usize]);
+                    dst_parts.extend_from_slice(self.states[dst_slot as usize].as_slice());
                 }
                 out.clear();
                 for &(dm, dc) in &dst_parts {
@@ -423,6 +525,9 @@ impl<'a> SampleCompositor<'a> {
                     self.ensure(below)?;
                     let s = self.new_state(&out)?;
                     self.layers[below].index[i] = s;
+                    if below == 0 {
+                        self.layers[0].touched.push(i as u32);
+                    }
                 } else {
                     let s = &mut self.states[dst_slot as usize];
                     s.clear();
@@ -461,12 +566,12 @@ impl<'a> SampleCompositor<'a> {
                 mask_parts.clear();
                 match m_slot {
                     NONE => mask_parts.push((full, m_pixel)),
-                    s => mask_parts.extend_from_slice(&self.states[s as usize]),
+                    s => mask_parts.extend_from_slice(self.states[s as usize].as_slice()),
                 }
                 group_parts.clear();
                 match g_slot {
                     NONE => group_parts.push((full, self.layers[group].pixels[i])),
-                    s => group_parts.extend_from_slice(&self.states[s as usize]),
+                    s => group_parts.extend_from_slice(self.states[s as usize].as_slice()),
                 }
                 out.clear();
                 for &(gm, gc) in &group_parts {
@@ -513,13 +618,14 @@ impl<'a> SampleCompositor<'a> {
             self.pop_layer(1.0, BlendMode::Normal)?;
         }
         let count = self.count as f64;
-        let index = std::mem::take(&mut self.layers[0].index);
-        for (i, &slot) in index.iter().enumerate() {
+        // Every pixel with a state was touched; one touched twice gets the same mean twice.
+        let layer = &self.layers[0];
+        for &i in &layer.touched {
+            let slot = layer.index[i as usize];
             if slot != NONE {
-                self.base[i] = mean(&self.states[slot as usize], count);
+                self.base[i as usize] = mean(self.states[slot as usize].as_slice(), count);
             }
         }
-        self.layers[0].index = index;
         if self.space == ColorSpace::Linear {
             for p in self.base.iter_mut() {
                 *p = linear_to_srgb_premultiplied(*p);
@@ -530,25 +636,26 @@ impl<'a> SampleCompositor<'a> {
 }
 
 /// Merge parts of bit-identical colour; whether one part is left (the pixel is uniform).
-fn merge(parts: &mut Parts) -> bool {
+fn merge(parts: &mut impl PartsMut) -> bool {
     let mut k = 0;
-    while k < parts.len() {
+    while k < parts.parts().len() {
         let mut j = k + 1;
-        while j < parts.len() {
-            if parts[j].1 == parts[k].1 {
-                parts[k].0 |= parts[j].0;
-                parts.swap_remove(j);
+        while j < parts.parts().len() {
+            let p = parts.parts();
+            if p[j].1 == p[k].1 {
+                p[k].0 |= p[j].0;
+                parts.swap_remove_part(j);
             } else {
                 j += 1;
             }
         }
         k += 1;
     }
-    parts.len() == 1
+    parts.parts().len() == 1
 }
 
 /// The mean of the samples: `Σ |mask| · colour / count`, in f64.
-fn mean(parts: &Parts, count: f64) -> [f32; 4] {
+fn mean(parts: &[Part], count: f64) -> [f32; 4] {
     let mut sum = [0.0f64; 4];
     for &(m, c) in parts {
         let k = m.count_ones() as f64;

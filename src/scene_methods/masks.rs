@@ -746,26 +746,71 @@ mod tests {
         }
     }
 
-    /// The winding of every sample counted directly (every segment, every sample: the
-    /// crossings at or left of it), against the sweep's spans and fragments.
-    #[test]
-    fn masks_agree_with_the_winding_of_every_sample() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut random = move || {
+    /// Each sample's offsets, by its bit.
+    fn points_of(set: &SampleSet) -> Vec<[f64; 2]> {
+        let mut points = vec![[0.0; 2]; set.count as usize];
+        for (j, &y) in set.ys.values.iter().enumerate() {
+            for k in set.row_start[j] as usize..set.row_start[j + 1] as usize {
+                points[set.bits[k].trailing_zeros() as usize] = [set.xs[k], y];
+            }
+        }
+        points
+    }
+
+    /// The sweep's spans and fragments of `lines` in rows `2..h` of a `w × h` canvas
+    /// against the winding of every sample counted directly (every segment, every
+    /// sample: the crossings at or left of it), under both fill rules.
+    fn check_every_sample(lines: &[Line], set: &SampleSet, (w, h): (u32, u32), what: &str) {
+        let points = points_of(set);
+        for rule in [FillRule::NonZero, FillRule::EvenOdd] {
+            let (mut sweep, mut out) = (MaskSweep::default(), Masks::default());
+            sweep.masks(lines, rule, w, 2..h, set, &mut out);
+            let mut got = vec![0u64; (w * h) as usize];
+            for &(y, x0, x1) in &out.spans {
+                for x in x0..x1 {
+                    got[(y * w + x) as usize] = set.full;
+                }
+            }
+            for &(y, x, m) in &out.fragments {
+                got[(y * w + x) as usize] = m;
+            }
+            for y in 0..h {
+                for x in 0..w {
+                    let mut want = 0u64;
+                    for (i, &[sx, sy]) in points.iter().enumerate() {
+                        let (px, py) = (x as f64 + sx, y as f64 + sy);
+                        let winding: i32 = lines
+                            .iter()
+                            .filter_map(|l| Segment::new(l.p0, l.p1))
+                            .filter(|s| s.spans(py) && s.x_at(py) <= px)
+                            .map(|s| s.dir)
+                            .sum();
+                        if y >= 2 && rule.inside(winding) {
+                            want |= 1 << i;
+                        }
+                    }
+                    let at = (y * w + x) as usize;
+                    assert_eq!(got[at], want, "{what} {rule:?} ({x}, {y})");
+                }
+            }
+        }
+    }
+
+    fn xorshift(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    #[test]
+    fn masks_agree_with_the_winding_of_every_sample() {
+        let mut random = xorshift(0x2545_f491_4f6c_dd1d);
         let (w, h) = (12u32, 9u32);
         for pattern in [Pattern::Rgss, Pattern::Grid, Pattern::Rooks] {
             let set = SampleSet::for_pattern(pattern, 16, "t").unwrap();
-            let mut points = vec![[0.0; 2]; 16];
-            for (j, &y) in set.ys.values.iter().enumerate() {
-                for k in set.row_start[j] as usize..set.row_start[j + 1] as usize {
-                    points[set.bits[k].trailing_zeros() as usize] = [set.xs[k], y];
-                }
-            }
             for case in 0..40 {
                 // A closed random polygon, some vertices off the canvas's sides, some on
                 // pixel corners.
@@ -779,38 +824,117 @@ mod tests {
                 };
                 let vs: Vec<DVec2> = (0..n).map(|_| vertex(&mut random)).collect();
                 let lines: Vec<Line> = (0..n).map(|i| Line::new(vs[i], vs[(i + 1) % n])).collect();
-                for rule in [FillRule::NonZero, FillRule::EvenOdd] {
-                    let (mut sweep, mut out) = (MaskSweep::default(), Masks::default());
-                    sweep.masks(&lines, rule, w, 2..h, &set, &mut out);
-                    let mut got = vec![0u64; (w * h) as usize];
-                    for &(y, x0, x1) in &out.spans {
-                        for x in x0..x1 {
-                            got[(y * w + x) as usize] = set.full;
-                        }
+                check_every_sample(&lines, &set, (w, h), &format!("{pattern} case {case}"));
+            }
+        }
+    }
+
+    /// Chains of segments much shorter than a pixel (as flattened curves are, several to a
+    /// pixel), wound once, twice, against each other and each segment doubled, and
+    /// near-horizontal ones across many columns: where consecutive crossings are gathered
+    /// and look-ups shared.
+    #[test]
+    fn fine_chains_agree_with_the_winding_of_every_sample() {
+        let mut random = xorshift(0x9e37_79b9_7f4a_7c15);
+        let (w, h) = (12u32, 9u32);
+        for pattern in [
+            Pattern::Rgss,
+            Pattern::Grid,
+            Pattern::Random,
+            Pattern::Halton,
+        ] {
+            for n in [16, 64] {
+                let Ok(set) = SampleSet::for_pattern(pattern, n, "t") else {
+                    continue;
+                };
+                for case in 0..12 {
+                    let (cx, cy) = (2.0 + random() * 8.0, 2.0 + random() * 5.0);
+                    let (rx, ry) = (0.5 + random() * 4.0, 0.3 + random() * 3.0);
+                    let steps = 40 + 40 * (case % 4);
+                    // Turns: once, twice (winding 2), once backwards after once forwards.
+                    let turns: &[f64] = match case % 3 {
+                        0 => &[1.0],
+                        1 => &[2.0],
+                        _ => &[1.0, -1.0],
+                    };
+                    let mut lines = Vec::new();
+                    for (k, &t) in turns.iter().enumerate() {
+                        let wobble = 0.2 * k as f64;
+                        let at = |i: usize| {
+                            let a = t * std::f64::consts::TAU * i as f64 / steps as f64;
+                            DVec2::new(cx + (rx + wobble) * a.cos(), cy + ry * a.sin())
+                        };
+                        let m = (steps as f64 * t.abs()) as usize;
+                        lines.extend((0..m).map(|i| Line::new(at(i), at((i + 1) % m.max(1)))));
                     }
-                    for &(y, x, m) in &out.fragments {
-                        got[(y * w + x) as usize] = m;
+                    if case % 4 == 3 {
+                        // Each segment twice in a row: crossings of the same samples, in
+                        // one pixel, one after the other (kept apart, not gathered).
+                        lines = lines.iter().flat_map(|&l| [l, l]).collect();
                     }
-                    for y in 0..h {
-                        for x in 0..w {
-                            let mut want = 0u64;
-                            for (i, &[sx, sy]) in points.iter().enumerate() {
-                                let (px, py) = (x as f64 + sx, y as f64 + sy);
-                                let winding: i32 = lines
-                                    .iter()
-                                    .filter_map(|l| Segment::new(l.p0, l.p1))
-                                    .filter(|s| s.spans(py) && s.x_at(py) <= px)
-                                    .map(|s| s.dir)
-                                    .sum();
-                                if y >= 2 && rule.inside(winding) {
-                                    want |= 1 << i;
-                                }
-                            }
-                            let at = (y * w + x) as usize;
-                            assert_eq!(got[at], want, "{pattern} {rule:?} case {case} ({x}, {y})");
-                        }
+                    check_every_sample(&lines, &set, (w, h), &format!("{pattern}:{n} {case}"));
+                }
+            }
+        }
+    }
+
+    /// The table look-up gives the count of offsets the comparison itself counts, for
+    /// values on, next to and between the offsets, at small and large bases.
+    #[test]
+    fn offset_look_ups_count_as_the_comparisons_do() {
+        let mut random = xorshift(0x1234_5678_9abc_def1);
+        for pattern in [
+            Pattern::Rgss,
+            Pattern::Random,
+            Pattern::Halton,
+            Pattern::Grid,
+        ] {
+            let Ok(set) = SampleSet::for_pattern(pattern, 16, "t") else {
+                continue;
+            };
+            let offsets = &set.ys.values;
+            for base in [0.0, 1.0, 7.0, 1023.0, 65_535.0, 1_048_575.0, 3_000_000.0] {
+                let mut probes: Vec<f64> = (0..200).map(|_| base + random() * 1.2 - 0.1).collect();
+                for &s in offsets {
+                    let v = base + s;
+                    probes.extend([v, v.next_up(), v.next_down(), v + 1e-4, v - 1e-4]);
+                }
+                for v in probes {
+                    let want = offsets.iter().filter(|&&s| base + s < v).count();
+                    assert_eq!(
+                        set.ys.first_not_below(base, v),
+                        want,
+                        "{pattern} {base} {v}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The bit-sliced counts against plain integer windings.
+    #[test]
+    fn bit_sliced_windings_match_integer_ones() {
+        let mut random = xorshift(0x0bad_cafe_f00d_beef);
+        let mut w = Windings::default();
+        for round in 0..20 {
+            w.clear();
+            let mut want = [0i64; 64];
+            for _ in 0..(50 + 40 * round) {
+                let bits =
+                    (random() * u64::MAX as f64) as u64 & (random() * u64::MAX as f64) as u64;
+                let dir = if random() < 0.4 + 0.02 * round as f64 {
+                    1
+                } else {
+                    -1
+                };
+                w.add(bits, dir);
+                for (k, v) in want.iter_mut().enumerate() {
+                    if bits >> k & 1 == 1 {
+                        *v += dir as i64;
                     }
                 }
+                let nonzero = (0..64).fold(0u64, |m, k| m | ((want[k] != 0) as u64) << k);
+                assert_eq!(w.nonzero(), nonzero, "round {round}");
             }
         }
     }

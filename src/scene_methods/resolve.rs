@@ -692,6 +692,40 @@ mod tests {
         px
     }
 
+    /// A part list keeps its parts in the order a `Vec` does under the same edits (the
+    /// mean sums them in that order), through the move to the heap and back.
+    #[test]
+    fn part_lists_keep_the_order_of_a_vec() {
+        let mut seed = 0x5eed_u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as usize
+        };
+        let (mut list, mut vec) = (PartList::default(), Parts::new());
+        for step in 0..2000 {
+            let part = (step as u64, [step as f32; 4]);
+            match next() % 7 {
+                0 if !vec.is_empty() => {
+                    let j = next() % vec.len();
+                    list.swap_remove_part(j);
+                    vec.swap_remove(j);
+                }
+                1 if step % 50 == 0 => {
+                    list.clear();
+                    vec.clear();
+                }
+                _ if vec.len() < 9 => {
+                    list.push(part);
+                    vec.push(part);
+                }
+                _ => {}
+            }
+            assert_eq!(list.as_slice(), &vec[..], "step {step}");
+        }
+    }
+
     #[test]
     fn complementary_fragments_leave_their_colour_exactly() {
         let px = band(|c| {

@@ -61,11 +61,6 @@ impl PartList {
         }
     }
 
-    fn clear(&mut self) {
-        self.len = 0;
-        self.spill.clear();
-    }
-
     fn push(&mut self, part: Part) {
         match self.len {
             n if n < INLINE => self.inline[n] = part,
@@ -79,9 +74,14 @@ impl PartList {
         self.len += 1;
     }
 
-    fn extend_from_slice(&mut self, parts: &[Part]) {
-        for &p in parts {
-            self.push(p);
+    /// Hold `parts` instead.
+    fn set(&mut self, parts: &[Part]) {
+        self.len = parts.len();
+        self.spill.clear();
+        if parts.len() <= INLINE {
+            self.inline[..parts.len()].copy_from_slice(parts);
+        } else {
+            self.spill.extend_from_slice(parts);
         }
     }
 }
@@ -279,8 +279,7 @@ impl<'a> SampleCompositor<'a> {
     fn new_state(&mut self, parts: &[Part]) -> Result<u32> {
         if let Some(i) = self.free.pop() {
             let s = &mut self.states[i as usize];
-            s.clear();
-            s.extend_from_slice(parts);
+            s.set(parts);
             return Ok(i);
         }
         if self.used % STATES_PER_CHARGE == 0 {
@@ -290,8 +289,7 @@ impl<'a> SampleCompositor<'a> {
             self.states.push(PartList::default());
         }
         let s = &mut self.states[self.used];
-        s.clear();
-        s.extend_from_slice(parts);
+        s.set(parts);
         self.used += 1;
         Ok(self.used as u32 - 1)
     }
@@ -321,36 +319,45 @@ impl<'a> SampleCompositor<'a> {
         };
         let opaque = paint[3] >= 1.0;
         let (a, b) = (row + x0 as usize, row + x1 as usize);
+        let plain = |pixels: &mut [[f32; 4]]| {
+            if opaque {
+                pixels.fill(paint);
+            } else {
+                pixels.iter_mut().for_each(|p| over(p, paint));
+            }
+        };
         if layer.index.is_empty() {
             // No per-sample state in this layer: a plain span.
-            if opaque {
-                pixels[a..b].fill(paint);
-            } else {
-                pixels[a..b].iter_mut().for_each(|p| over(p, paint));
-            }
+            plain(&mut pixels[a..b]);
             return Ok(());
         }
-        for (px, slot) in pixels[a..b].iter_mut().zip(&mut layer.index[a..b]) {
-            if *slot == NONE {
+        // By runs of 16 pixels: a run without per-sample state is a plain span.
+        let runs = pixels[a..b]
+            .chunks_mut(16)
+            .zip(layer.index[a..b].chunks_mut(16));
+        for (run, slots) in runs {
+            if slots.iter().fold(0, |any, &slot| any | (slot ^ NONE)) == 0 {
+                plain(run);
+                continue;
+            }
+            for (px, slot) in run.iter_mut().zip(slots) {
+                if *slot == NONE {
+                    plain(std::slice::from_mut(px));
+                    continue;
+                }
+                let parts = &mut self.states[*slot as usize];
                 if opaque {
                     *px = paint;
-                } else {
-                    over(px, paint);
+                    self.free.push(std::mem::replace(slot, NONE));
+                    continue;
                 }
-                continue;
-            }
-            let parts = &mut self.states[*slot as usize];
-            if opaque {
-                *px = paint;
-                self.free.push(std::mem::replace(slot, NONE));
-                continue;
-            }
-            for (_, c) in parts.as_mut_slice() {
-                over(c, paint);
-            }
-            if merge(parts) {
-                *px = parts.as_slice()[0].1;
-                self.free.push(std::mem::replace(slot, NONE));
+                for (_, c) in parts.as_mut_slice() {
+                    over(c, paint);
+                }
+                if merge(parts) {
+                    *px = parts.as_slice()[0].1;
+                    self.free.push(std::mem::replace(slot, NONE));
+                }
             }
         }
         Ok(())
@@ -530,8 +537,7 @@ impl<'a> SampleCompositor<'a> {
                     }
                 } else {
                     let s = &mut self.states[dst_slot as usize];
-                    s.clear();
-                    s.extend_from_slice(&out);
+                    s.set(&out);
                 }
             }
         }
@@ -590,8 +596,7 @@ impl<'a> SampleCompositor<'a> {
                     self.layers[group].index[i] = s;
                 } else {
                     let s = &mut self.states[g_slot as usize];
-                    s.clear();
-                    s.extend_from_slice(&out);
+                    s.set(&out);
                 }
             }
         }
@@ -713,8 +718,8 @@ mod tests {
                     vec.swap_remove(j);
                 }
                 1 if step % 50 == 0 => {
-                    list.clear();
-                    vec.clear();
+                    list.set(&vec[..vec.len() / 2]);
+                    vec.truncate(vec.len() / 2);
                 }
                 _ if vec.len() < 9 => {
                     list.push(part);

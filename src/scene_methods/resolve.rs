@@ -319,45 +319,36 @@ impl<'a> SampleCompositor<'a> {
         };
         let opaque = paint[3] >= 1.0;
         let (a, b) = (row + x0 as usize, row + x1 as usize);
-        let plain = |pixels: &mut [[f32; 4]]| {
-            if opaque {
-                pixels.fill(paint);
-            } else {
-                pixels.iter_mut().for_each(|p| over(p, paint));
-            }
-        };
         if layer.index.is_empty() {
             // No per-sample state in this layer: a plain span.
-            plain(&mut pixels[a..b]);
+            if opaque {
+                pixels[a..b].fill(paint);
+            } else {
+                pixels[a..b].iter_mut().for_each(|p| over(p, paint));
+            }
             return Ok(());
         }
-        // By runs of 16 pixels: a run without per-sample state is a plain span.
-        let runs = pixels[a..b]
-            .chunks_mut(16)
-            .zip(layer.index[a..b].chunks_mut(16));
-        for (run, slots) in runs {
-            if slots.iter().fold(0, |any, &slot| any | (slot ^ NONE)) == 0 {
-                plain(run);
-                continue;
-            }
-            for (px, slot) in run.iter_mut().zip(slots) {
-                if *slot == NONE {
-                    plain(std::slice::from_mut(px));
-                    continue;
-                }
-                let parts = &mut self.states[*slot as usize];
+        for (px, slot) in pixels[a..b].iter_mut().zip(&mut layer.index[a..b]) {
+            if *slot == NONE {
                 if opaque {
                     *px = paint;
-                    self.free.push(std::mem::replace(slot, NONE));
-                    continue;
+                } else {
+                    over(px, paint);
                 }
-                for (_, c) in parts.as_mut_slice() {
-                    over(c, paint);
-                }
-                if merge(parts) {
-                    *px = parts.as_slice()[0].1;
-                    self.free.push(std::mem::replace(slot, NONE));
-                }
+                continue;
+            }
+            let parts = &mut self.states[*slot as usize];
+            if opaque {
+                *px = paint;
+                self.free.push(std::mem::replace(slot, NONE));
+                continue;
+            }
+            for (_, c) in parts.as_mut_slice() {
+                over(c, paint);
+            }
+            if merge(parts) {
+                *px = parts.as_slice()[0].1;
+                self.free.push(std::mem::replace(slot, NONE));
             }
         }
         Ok(())

@@ -12,7 +12,12 @@
 //! Cost follows the edges: every segment gives one crossing per sample row it meets; the
 //! crossings of a pixel row are sorted by pixel and summed left to right into one winding
 //! per sample, so a run of pixels with the same mask is one span or one fragment per pixel
-//! and costs nothing per pixel ([`MaskSweep::masks`]).
+//! and costs nothing per pixel ([`MaskSweep::masks`]). A segment inside one pixel column of
+//! a pixel row (most are, flattened curves being short) costs a few table look-ups and
+//! one `x` per sample it passes within the pixel, not one per sample row; consecutive
+//! ones in a pixel add one pair of crossings to their row ([`Gather`]); and the windings
+//! are summed 64 samples at a time, bit-sliced ([`Windings`]). Each shortcut gives the
+//! crossing every sample would get from its own comparison, bit for bit.
 
 use crate::engine::Pattern;
 use crate::geometry::{FillRule, Line, Segment};

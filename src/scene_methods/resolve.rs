@@ -282,7 +282,7 @@ impl<'a> SampleCompositor<'a> {
             s.set(parts);
             return Ok(i);
         }
-        if self.used % STATES_PER_CHARGE == 0 {
+        if self.used.is_multiple_of(STATES_PER_CHARGE) {
             self.charge("per-sample state", STATE_BYTES * STATES_PER_CHARGE as u64)?;
         }
         if self.used == self.states.len() {

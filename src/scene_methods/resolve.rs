@@ -161,7 +161,8 @@ struct Layer {
     index: Vec<u32>,
     dirty: Option<Dirty>,
     /// The base layer only: every pixel given a state (some more than once, some since
-    /// made uniform again), so that [`SampleCompositor::finish`] visits those alone.
+    /// made uniform again), so that [`SampleCompositor::finish`] visits those alone; at
+    /// most one entry per pixel of the band (beyond that `finish` visits every pixel).
     touched: Vec<u32>,
 }
 
@@ -268,7 +269,9 @@ impl<'a> SampleCompositor<'a> {
             self.layers[d].pixels.resize(n, [0.0; 4]);
         }
         if self.layers[d].index.is_empty() {
-            self.charge("the per-sample index of a band", 4 * n as u64)?;
+            // The base layer's list of touched pixels holds at most as many entries.
+            let lists = if d == 0 { 2 } else { 1 };
+            self.charge("the per-sample index of a band", 4 * lists * n as u64)?;
             self.layers[d].index.resize(n, NONE);
         }
         Ok(())
@@ -396,7 +399,7 @@ impl<'a> SampleCompositor<'a> {
             let s = self.new_state(&[(mask, covered), (full & !mask, below)])?;
             self.layers[d].index[i] = s;
             if d == 0 {
-                self.layers[0].touched.push(i as u32);
+                self.touch(i);
             }
             return Ok(());
         }
@@ -422,6 +425,15 @@ impl<'a> SampleCompositor<'a> {
             self.set_uniform(d, i, c);
         }
         Ok(())
+    }
+
+    /// Note that pixel `i` of the base layer was given a state (see [`Layer::touched`]).
+    #[inline]
+    fn touch(&mut self, i: usize) {
+        let touched = &mut self.layers[0].touched;
+        if touched.len() <= self.base.len() {
+            touched.push(i as u32);
+        }
     }
 
     /// Make pixel `i` of layer `d` uniform with colour `c`, freeing its state.
@@ -524,7 +536,7 @@ impl<'a> SampleCompositor<'a> {
                     let s = self.new_state(&out)?;
                     self.layers[below].index[i] = s;
                     if below == 0 {
-                        self.layers[0].touched.push(i as u32);
+                        self.touch(i);
                     }
                 } else {
                     let s = &mut self.states[dst_slot as usize];
@@ -614,12 +626,21 @@ impl<'a> SampleCompositor<'a> {
             self.pop_layer(1.0, BlendMode::Normal)?;
         }
         let count = self.count as f64;
-        // Every pixel with a state was touched; one touched twice gets the same mean twice.
+        // Every pixel with a state was touched (one touched twice gets the same mean
+        // twice), unless the list outgrew the band: then every pixel is visited.
         let layer = &self.layers[0];
-        for &i in &layer.touched {
-            let slot = layer.index[i as usize];
-            if slot != NONE {
-                self.base[i as usize] = mean(self.states[slot as usize].as_slice(), count);
+        if layer.touched.len() <= self.base.len() {
+            for &i in &layer.touched {
+                let slot = layer.index[i as usize];
+                if slot != NONE {
+                    self.base[i as usize] = mean(self.states[slot as usize].as_slice(), count);
+                }
+            }
+        } else {
+            for (i, &slot) in layer.index.iter().enumerate() {
+                if slot != NONE {
+                    self.base[i] = mean(self.states[slot as usize].as_slice(), count);
+                }
             }
         }
         if self.space == ColorSpace::Linear {
@@ -720,6 +741,21 @@ mod tests {
             }
             assert_eq!(list.as_slice(), &vec[..], "step {step}");
         }
+    }
+
+    /// A pixel given a state again and again (each time made uniform by an opaque span)
+    /// overflows the list of touched pixels; its mean is still taken.
+    #[test]
+    fn pixels_touched_more_often_than_the_band_has_pixels_are_resolved() {
+        let px = band(|c| {
+            for _ in 0..10 {
+                c.fragment(0, 3, 0x00ff, HALF_BLUE).unwrap();
+                c.span(0, 0, 4, RED).unwrap();
+            }
+            c.fragment(0, 3, 0xff00, [1.0; 4]).unwrap();
+        });
+        assert_eq!(px[3], [1.0, 0.5, 0.5, 1.0]);
+        assert_eq!(px[0], RED);
     }
 
     #[test]

@@ -24,11 +24,11 @@ use std::cmp::Ordering;
 const SHORT: usize = 256;
 const FEW_RUNS: usize = 16;
 
-/// Working memory of [`Heights::sort`].
-#[derive(Debug, Default)]
-pub(super) struct Heights {
+/// Working memory of [`Heights::sort`], for items `(height, payload)`.
+#[derive(Debug)]
+pub(super) struct Heights<T> {
     /// The items placed by bucket.
-    placed: Vec<(f64, u32)>,
+    placed: Vec<(f64, T)>,
     /// Per bucket: its count, then where it ends in `placed`.
     ends: Vec<u32>,
     /// The most items the standard library's merge sort was charged for: it allocates up
@@ -36,17 +36,27 @@ pub(super) struct Heights {
     merge: usize,
 }
 
-impl Heights {
+impl<T> Default for Heights<T> {
+    fn default() -> Self {
+        Heights {
+            placed: Vec::new(),
+            ends: Vec::new(),
+            merge: 0,
+        }
+    }
+}
+
+impl<T: Copy + Default> Heights<T> {
     /// The bytes the buffers must grow by to sort `n` items, the merge sort's included.
     pub(super) fn growth(&self, n: usize) -> u64 {
-        growth::<(f64, u32)>(self.placed.capacity(), n)
+        growth::<(f64, T)>(self.placed.capacity(), n)
             + growth::<u32>(self.ends.capacity(), n)
-            + growth::<(f64, u32)>(self.merge, n)
+            + growth::<(f64, T)>(self.merge, n)
     }
 
     /// The bytes charged for the buffers so far, the merge sort's included.
     pub(super) fn held(&self) -> u64 {
-        held(&self.placed) + held(&self.ends) + bytes_of::<(f64, u32)>(self.merge)
+        held(&self.placed) + held(&self.ends) + bytes_of::<(f64, T)>(self.merge)
     }
 
     /// Room for `n` items (after [`Self::growth`] was charged).
@@ -58,7 +68,7 @@ impl Heights {
 
     /// Sort `items` by their height `.0` in the order of [`f64::total_cmp`], keeping the order
     /// of equal heights.
-    pub(super) fn sort(&mut self, items: &mut Vec<(f64, u32)>) {
+    pub(super) fn sort(&mut self, items: &mut Vec<(f64, T)>) {
         let n = items.len();
         // Few runs already in order, rising or falling (a chain of pieces mostly is: down one
         // side, up the other): merging them is cheaper than placing by bucket.
@@ -73,14 +83,19 @@ impl Heights {
             nan |= e.0.is_nan();
         }
         let scale = n as f64 / (hi - lo);
-        if nan || !(scale.is_finite() && scale > 0.0) {
-            // All heights equal (no order to change but −0 before +0), a range past f64, or
-            // NaN, which `b` cannot place: no event of the sweep has those.
+        if nan || !(scale.is_finite() && scale > 0.0) || n > u32::MAX as usize {
+            // All heights equal (no order to change but −0 before +0), a range past f64, NaN,
+            // which `b` cannot place, or more items than 32-bit counts hold: no event of the
+            // sweep has those.
             items.sort_by(|a, b| a.0.total_cmp(&b.0));
             return;
         }
-        // `b(y)`, clamped to the last bucket (`y = hi` lands at n).
-        let bucket = |y: f64| (((y - lo) * scale) as usize).min(n - 1);
+        // `b(y)`, clamped to the last bucket (`y = hi` lands at n): `min(⌊t⌋, n − 1) =
+        // ⌊min(t, n − 1)⌋` for the integer `n − 1`, and a clamp in f64 and a conversion to 32
+        // bits take a third of the instructions of a conversion to 64 bits (the counts are
+        // 32-bit, so `n − 1` fits).
+        let last = (n - 1) as f64;
+        let bucket = |y: f64| ((y - lo) * scale).min(last) as u32 as usize;
         let ends = &mut self.ends;
         ends.clear();
         ends.resize(n, 0);
@@ -93,7 +108,7 @@ impl Heights {
         for c in ends.iter_mut() {
             (*c, first) = (first, first + *c);
         }
-        self.placed.resize(n, (0.0, 0));
+        self.placed.resize(n, (0.0, T::default()));
         for e in items.iter() {
             let at = &mut ends[bucket(e.0)];
             self.placed[*at as usize] = *e;
@@ -118,8 +133,12 @@ impl Heights {
 /// allocation): the merge sort allocates a buffer of the items before it looks at them, and
 /// a bucket of many equal heights (all the teeth of a comb starting at one height) is in
 /// order as placed.
-fn sort_run(items: &mut [(f64, u32)]) {
-    if !items.is_sorted_by(|a, b| a.0.total_cmp(&b.0) != Ordering::Greater) {
+fn sort_run<T>(items: &mut [(f64, T)]) {
+    // Equal bits first: one comparison for the common run of one height.
+    let in_order = |a: &(f64, T), b: &(f64, T)| {
+        a.0.to_bits() == b.0.to_bits() || a.0.total_cmp(&b.0) == Ordering::Less
+    };
+    if !items.is_sorted_by(in_order) {
         items.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
 }
@@ -129,7 +148,7 @@ const SMALL_BUCKET: usize = 16;
 
 /// Stable insertion sort by height: each item moves left past the items strictly above it.
 #[inline]
-fn insertion_sort(items: &mut [(f64, u32)]) {
+fn insertion_sort<T: Copy>(items: &mut [(f64, T)]) {
     for i in 1..items.len() {
         let e = items[i];
         let mut j = i;
@@ -143,7 +162,7 @@ fn insertion_sort(items: &mut [(f64, u32)]) {
 
 /// The number of maximal runs of `items` whose heights rise or fall (ties go with either),
 /// counted up to `most` (the count stops there: the rest of the items is not read).
-fn monotone_runs(items: &[(f64, u32)], most: usize) -> usize {
+fn monotone_runs<T>(items: &[(f64, T)], most: usize) -> usize {
     let (mut runs, mut direction) = (1, Ordering::Equal);
     for w in items.windows(2) {
         let step = w[1].0.total_cmp(&w[0].0);

@@ -8,7 +8,8 @@
 //!
 //! The tree is built only when it is first searched (from the list, in one pass: the treap of
 //! a sequence is fixed by the priorities), and kept from then on: a sweep whose new pieces
-//! all go next to a known slot never pays for it.
+//! all go next to a known slot never pays for it. Its links live apart from the list's, so
+//! that a list without a tree reads and writes 8 bytes of links a slot, not 24.
 //!
 //! Slots are handed out as pieces come in and taken back as they leave, so the list holds as
 //! many slots as pieces are active at once, not as many as the sweep sees: a chain of 10⁵
@@ -27,21 +28,41 @@ pub(super) const NIL: u32 = u32::MAX;
 /// The first slot: the pixel's left side.
 pub(super) const HEAD: u32 = 0;
 
+/// A slot's place in the list, and its value.
 #[derive(Clone, Copy, Debug)]
 struct Node<T> {
     prev: u32,
     next: u32,
+    value: T,
+}
+
+/// A slot's place in the tree.
+#[derive(Clone, Copy, Debug)]
+struct TreeNode {
     parent: u32,
     left: u32,
     right: u32,
     priority: u32,
-    value: T,
+}
+
+impl TreeNode {
+    /// Slot `s` in no tree.
+    fn new(s: u32) -> Self {
+        TreeNode {
+            parent: NIL,
+            left: NIL,
+            right: NIL,
+            priority: priority(s),
+        }
+    }
 }
 
 /// See the module documentation.
 #[derive(Debug)]
 pub(super) struct OrderedList<T> {
     nodes: Vec<Node<T>>,
+    /// The tree's links of the slots (as many as `nodes` while the tree is kept).
+    tree_nodes: Vec<TreeNode>,
     /// Slots taken out of the list, to be handed out again.
     free: Vec<u32>,
     /// Working memory of [`Self::build_tree`].
@@ -55,6 +76,7 @@ impl<T> Default for OrderedList<T> {
     fn default() -> Self {
         OrderedList {
             nodes: Vec::new(),
+            tree_nodes: Vec::new(),
             free: Vec::new(),
             spine: Vec::new(),
             root: NIL,
@@ -67,6 +89,7 @@ impl<T: Copy> OrderedList<T> {
     /// An empty list: only [`HEAD`], holding `head`.
     pub(super) fn reset(&mut self, head: T) {
         self.nodes.clear();
+        self.tree_nodes.clear();
         self.free.clear();
         self.nodes.push(Node::new(head));
         self.root = NIL;
@@ -76,19 +99,21 @@ impl<T: Copy> OrderedList<T> {
     /// The bytes the buffers must grow by to hold `slots` slots (see [`Self::reserve`]).
     pub(super) fn growth(&self, slots: usize) -> u64 {
         growth::<Node<T>>(self.nodes.capacity(), slots)
+            + growth::<TreeNode>(self.tree_nodes.capacity(), slots)
             + growth::<u32>(self.free.capacity(), slots)
             + growth::<u32>(self.spine.capacity(), slots)
     }
 
     /// The bytes the buffers hold (see [`Self::growth`]).
     pub(super) fn held(&self) -> u64 {
-        held(&self.nodes) + held(&self.free) + held(&self.spine)
+        held(&self.nodes) + held(&self.tree_nodes) + held(&self.free) + held(&self.spine)
     }
 
     /// Room for `slots` slots, so that no operation allocates while at most that many are
     /// handed out.
     pub(super) fn reserve(&mut self, slots: usize) {
         reserve(&mut self.nodes, slots);
+        reserve(&mut self.tree_nodes, slots);
         reserve(&mut self.free, slots);
         reserve(&mut self.spine, slots);
     }
@@ -110,7 +135,7 @@ impl<T: Copy> OrderedList<T> {
         debug_assert!(self.tree);
         let (mut n, mut found) = (self.root, HEAD);
         while n != NIL {
-            let node = &self.nodes[n as usize];
+            let node = &self.tree_nodes[n as usize];
             if is_left(n) {
                 found = n;
                 n = node.right;
@@ -130,27 +155,32 @@ impl<T: Copy> OrderedList<T> {
         }
         self.tree = true;
         self.root = NIL;
+        // Every slot handed out so far gets its tree node (those out of the list too, so
+        // that slot `s` is at index `s`).
+        let have = self.tree_nodes.len();
+        self.tree_nodes
+            .extend((have..self.nodes.len()).map(|s| TreeNode::new(s as u32)));
         let mut spine = std::mem::take(&mut self.spine);
         spine.clear();
         let mut s = self.next(HEAD);
         while s != NIL {
             let mut below = NIL;
             while let Some(&top) = spine.last() {
-                if self.nodes[top as usize].priority >= self.nodes[s as usize].priority {
+                if self.tree_nodes[top as usize].priority >= self.tree_nodes[s as usize].priority {
                     break;
                 }
                 below = spine.pop().unwrap_or(NIL);
             }
             let parent = spine.last().copied().unwrap_or(NIL);
-            let node = &mut self.nodes[s as usize];
+            let node = &mut self.tree_nodes[s as usize];
             (node.left, node.right, node.parent) = (below, NIL, parent);
             if below != NIL {
-                self.nodes[below as usize].parent = s;
+                self.tree_nodes[below as usize].parent = s;
             }
             if parent == NIL {
                 self.root = s;
             } else {
-                self.nodes[parent as usize].right = s;
+                self.tree_nodes[parent as usize].right = s;
             }
             spine.push(s);
             s = self.next(s);
@@ -161,20 +191,22 @@ impl<T: Copy> OrderedList<T> {
     /// Put a new slot holding `value` right after `pred` (which may be [`HEAD`]), and return
     /// it: one taken out before, or else a fresh one.
     pub(super) fn insert_after(&mut self, pred: u32, value: T) -> u32 {
+        let succ = self.next(pred);
+        let node = Node {
+            prev: pred,
+            next: succ,
+            value,
+        };
         let s = match self.free.pop() {
             Some(s) => {
-                self.nodes[s as usize] = Node::new(value);
+                self.nodes[s as usize] = node;
                 s
             }
             None => {
-                self.nodes.push(Node::new(value));
+                self.nodes.push(node);
                 (self.nodes.len() - 1) as u32
             }
         };
-        let succ = self.next(pred);
-        let node = &mut self.nodes[s as usize];
-        (node.prev, node.next) = (pred, succ);
-        node.priority = priority(s);
         self.nodes[pred as usize].next = s;
         if succ != NIL {
             self.nodes[succ as usize].prev = s;
@@ -182,24 +214,32 @@ impl<T: Copy> OrderedList<T> {
         if !self.tree {
             return s;
         }
+        if s as usize == self.tree_nodes.len() {
+            self.tree_nodes.push(TreeNode::new(s));
+        }
         // In the tree, `s` becomes a leaf right after `pred`: the right child of `pred`, or
         // else the left child of `succ` (then the leftmost node of `pred`'s right subtree, or
         // the leftmost node of all when `pred` is the head).
+        let t = &mut self.tree_nodes;
+        (t[s as usize].left, t[s as usize].right) = (NIL, NIL);
         if succ == NIL && pred == HEAD {
+            t[s as usize].parent = NIL;
             self.root = s;
             return s;
         }
-        if pred != HEAD && self.nodes[pred as usize].right == NIL {
-            self.nodes[pred as usize].right = s;
-            self.nodes[s as usize].parent = pred;
+        if pred != HEAD && t[pred as usize].right == NIL {
+            t[pred as usize].right = s;
+            t[s as usize].parent = pred;
         } else {
-            self.nodes[succ as usize].left = s;
-            self.nodes[s as usize].parent = succ;
+            t[succ as usize].left = s;
+            t[s as usize].parent = succ;
         }
         // Restore the heap order of priorities.
         loop {
-            let p = self.nodes[s as usize].parent;
-            if p == NIL || self.nodes[p as usize].priority >= self.nodes[s as usize].priority {
+            let p = self.tree_nodes[s as usize].parent;
+            if p == NIL
+                || self.tree_nodes[p as usize].priority >= self.tree_nodes[s as usize].priority
+            {
                 break;
             }
             self.rotate_up(s);
@@ -221,49 +261,50 @@ impl<T: Copy> OrderedList<T> {
             return;
         }
         // Rotate `s` down until it has at most one child, then splice it out.
+        let t = |list: &Self, n: u32| list.tree_nodes[n as usize];
         loop {
-            let Node { left, right, .. } = self.nodes[s as usize];
+            let TreeNode { left, right, .. } = t(self, s);
             if left == NIL || right == NIL {
                 let child = if left == NIL { right } else { left };
-                let parent = self.nodes[s as usize].parent;
+                let parent = t(self, s).parent;
                 if child != NIL {
-                    self.nodes[child as usize].parent = parent;
+                    self.tree_nodes[child as usize].parent = parent;
                 }
                 self.replace_child(parent, s, child);
                 break;
             }
-            let up = if self.nodes[left as usize].priority > self.nodes[right as usize].priority {
+            let up = if t(self, left).priority > t(self, right).priority {
                 left
             } else {
                 right
             };
             self.rotate_up(up);
         }
-        let node = &mut self.nodes[s as usize];
+        let node = &mut self.tree_nodes[s as usize];
         (node.parent, node.left, node.right) = (NIL, NIL, NIL);
     }
 
     /// Rotate `x` above its parent, keeping the in-order sequence.
     fn rotate_up(&mut self, x: u32) {
-        let p = self.nodes[x as usize].parent;
-        let g = self.nodes[p as usize].parent;
-        if self.nodes[p as usize].left == x {
-            let b = self.nodes[x as usize].right;
-            self.nodes[p as usize].left = b;
+        let p = self.tree_nodes[x as usize].parent;
+        let g = self.tree_nodes[p as usize].parent;
+        if self.tree_nodes[p as usize].left == x {
+            let b = self.tree_nodes[x as usize].right;
+            self.tree_nodes[p as usize].left = b;
             if b != NIL {
-                self.nodes[b as usize].parent = p;
+                self.tree_nodes[b as usize].parent = p;
             }
-            self.nodes[x as usize].right = p;
+            self.tree_nodes[x as usize].right = p;
         } else {
-            let b = self.nodes[x as usize].left;
-            self.nodes[p as usize].right = b;
+            let b = self.tree_nodes[x as usize].left;
+            self.tree_nodes[p as usize].right = b;
             if b != NIL {
-                self.nodes[b as usize].parent = p;
+                self.tree_nodes[b as usize].parent = p;
             }
-            self.nodes[x as usize].left = p;
+            self.tree_nodes[x as usize].left = p;
         }
-        self.nodes[p as usize].parent = x;
-        self.nodes[x as usize].parent = g;
+        self.tree_nodes[p as usize].parent = x;
+        self.tree_nodes[x as usize].parent = g;
         self.replace_child(g, p, x);
     }
 
@@ -271,24 +312,20 @@ impl<T: Copy> OrderedList<T> {
     fn replace_child(&mut self, parent: u32, old: u32, new: u32) {
         if parent == NIL {
             self.root = new;
-        } else if self.nodes[parent as usize].left == old {
-            self.nodes[parent as usize].left = new;
+        } else if self.tree_nodes[parent as usize].left == old {
+            self.tree_nodes[parent as usize].left = new;
         } else {
-            self.nodes[parent as usize].right = new;
+            self.tree_nodes[parent as usize].right = new;
         }
     }
 }
 
 impl<T> Node<T> {
-    /// A slot in no list and no tree.
+    /// A slot in no list.
     fn new(value: T) -> Self {
         Node {
             prev: NIL,
             next: NIL,
-            parent: NIL,
-            left: NIL,
-            right: NIL,
-            priority: 0,
             value,
         }
     }
@@ -340,14 +377,14 @@ mod tests {
         while n != NIL || !stack.is_empty() {
             while n != NIL {
                 stack.push(n);
-                n = list.nodes[n as usize].left;
+                n = list.tree_nodes[n as usize].left;
             }
             let top = stack.pop().unwrap();
-            let node = list.nodes[top as usize];
+            let node = list.tree_nodes[top as usize];
             for c in [node.left, node.right] {
                 if c != NIL {
-                    assert_eq!(list.nodes[c as usize].parent, top);
-                    assert!(list.nodes[c as usize].priority <= node.priority);
+                    assert_eq!(list.tree_nodes[c as usize].parent, top);
+                    assert!(list.tree_nodes[c as usize].priority <= node.priority);
                 }
             }
             inorder.push(top);

@@ -87,6 +87,7 @@ use super::order::{OrderedList, HEAD, NIL};
 use crate::scene::FillRule;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::mem::take;
 use std::ops::Range;
 
 /// A piece oriented top to bottom (`y0 < y1`), in local pixel coordinates, with the winding
@@ -115,6 +116,20 @@ impl Segment {
             y1,
             slope,
             dir,
+        }
+    }
+
+    /// A horizontal piece, kept in its place along its chain but never in the sweep: no
+    /// horizontal line crosses it.
+    #[inline]
+    fn horizontal(p: [f64; 4]) -> Self {
+        Segment {
+            x0: p[0],
+            y0: p[1],
+            x1: p[2],
+            y1: p[3],
+            slope: 0.0,
+            dir: 0,
         }
     }
 
@@ -155,35 +170,97 @@ fn left_of(old: &Segment, new: &Segment, y: f64) -> bool {
 }
 
 /// A queued crossing: pieces `a` (left) and `b` (right) swap at height `y`. The queue is a
-/// max-heap, so the order is reversed: lowest `y` first.
-#[derive(Clone, Copy, Debug)]
+/// max-heap, so the order is reversed: lowest `y` first, then by `a` and `b`. The height is
+/// kept as the integer whose order is [`f64::total_cmp`]'s (its bits, with the magnitude
+/// bits flipped for negative numbers), and the pair as one integer, so a comparison in the
+/// heap is two integer comparisons.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Crossing {
-    y: f64,
-    a: u32,
-    b: u32,
+    key: i64,
+    /// `a` in the high half, `b` in the low.
+    pair: u64,
+}
+
+impl Crossing {
+    fn new(y: f64, a: u32, b: u32) -> Self {
+        Crossing {
+            key: total_order_key(y.to_bits() as i64),
+            pair: (a as u64) << 32 | b as u64,
+        }
+    }
+
+    /// The pieces that cross, left one first above the crossing.
+    #[inline]
+    fn pieces(&self) -> (u32, u32) {
+        ((self.pair >> 32) as u32, self.pair as u32)
+    }
+
+    /// The height of the crossing.
+    #[inline]
+    fn y(&self) -> f64 {
+        f64::from_bits(total_order_key(self.key) as u64)
+    }
+}
+
+/// The map of f64 bits to integers ordered as [`f64::total_cmp`] orders the numbers, its
+/// own inverse: negative numbers (sign bit set) have their other bits flipped.
+#[inline]
+fn total_order_key(bits: i64) -> i64 {
+    bits ^ (((bits >> 63) as u64) >> 1) as i64
 }
 
 impl Ord for Crossing {
+    #[inline]
     fn cmp(&self, other: &Self) -> Ordering {
-        (other.y.total_cmp(&self.y))
-            .then(other.a.cmp(&self.a))
-            .then(other.b.cmp(&self.b))
+        (other.key, other.pair).cmp(&(self.key, self.pair))
     }
 }
 
 impl PartialOrd for Crossing {
+    #[inline]
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
 
-impl PartialEq for Crossing {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
+/// A vertex of a chain, as an event of the sweep: the one or two non-horizontal pieces that
+/// meet there (the one before first along the chain, NIL where there is none). Each piece
+/// starts there if the vertex is its top (`y0` is the vertex's height, bit for bit), else it
+/// ends there: where the chain goes on down or up, one ends and the other starts; at a turn
+/// both start or both end.
+pub(super) type Vertex = [u32; 2];
 
-impl Eq for Crossing {}
+/// Append the pieces of one chain `raw` (each `[x0, y0, x1, y1]` in travel order) to
+/// `pieces`, oriented top to bottom, and their vertices to `events` as `(height, vertex)` in
+/// the order of the chain. Two pieces meet at a vertex where the end of one is the start of
+/// the next, bit for bit; horizontal pieces are in `pieces` (so that indices follow the
+/// chain) but in no vertex. At most `2 · raw.len()` vertices, and `raw.len() + 1` for a
+/// chain of joined pieces.
+fn chain_ends(raw: &[[f64; 4]], pieces: &mut Vec<Segment>, events: &mut Vec<(f64, Vertex)>) {
+    // The far end of the piece before, `(height, piece)`, while the next may share it.
+    let mut open: Option<(f64, u32)> = None;
+    let mut far_end = [f64::NAN; 2];
+    let alone = |(y, p): (f64, u32)| (y, [p, NIL]);
+    for p in raw {
+        let id = pieces.len() as u32;
+        if p[1] == p[3] {
+            pieces.push(Segment::horizontal(*p));
+            events.extend(open.take().map(alone));
+            continue;
+        }
+        pieces.push(Segment::downward(*p));
+        match open.take() {
+            Some((y, before)) if far_end == [p[0], p[1]] => events.push((y, [before, id])),
+            before => {
+                events.extend(before.map(alone));
+                events.push((p[1], [id, NIL]));
+            }
+        }
+        open = Some((p[3], id));
+        far_end = [p[2], p[3]];
+    }
+    events.extend(open.map(alone));
+}
 
 /// What a slot of the active list holds: its piece and the gap to its right.
 #[derive(Clone, Copy, Debug)]
@@ -212,10 +289,11 @@ pub(super) struct Sweep {
     list: OrderedList<Gap>,
     /// Per piece: its slot while it is active, NIL before and after.
     slot: Vec<u32>,
-    /// The pieces in the order they start, and `(y1, piece)` in the order they end.
+    /// The pieces in the order of their chains (horizontal ones too, which never take part).
     pieces: Vec<Segment>,
-    ends: Vec<(f64, u32)>,
-    heights: Heights,
+    /// The vertices of the pieces by height, see [`Vertex`].
+    events: Vec<(f64, Vertex)>,
+    heights: Heights<Vertex>,
     /// The slots of the pieces ending at the current height, with those pieces.
     leaving: Vec<(u32, u32)>,
     crossings: BinaryHeap<Crossing>,
@@ -243,32 +321,17 @@ impl Sweep {
         if !self.make_room(chains.clone().map(|r| r.len()).sum()) {
             return 0.0;
         }
-        // The pieces in the order they start, and their ends in order: sorted by height, ties
-        // kept in the order they come (along their chains, so pieces that meet at a vertex
-        // come together and the sweep visits its memory mostly in order). Oriented while
-        // copied in that order: the pieces are read from the walk's buffer, not copied twice.
-        self.ends.clear();
+        // The pieces as they come (along their chains, so that the sweep visits its memory
+        // mostly in order), and their ends sorted by height, ties kept in that order.
+        let (mut pieces, mut events) = (take(&mut self.pieces), take(&mut self.events));
+        pieces.clear();
+        events.clear();
         for r in chains {
-            for (i, p) in raw[r.clone()].iter().enumerate() {
-                if p[1] != p[3] {
-                    self.ends.push((p[1].min(p[3]), (r.start + i) as u32));
-                }
-            }
+            chain_ends(&raw[r], &mut pieces, &mut events);
         }
-        self.heights.sort(&mut self.ends);
-        let mut sorted = std::mem::take(&mut self.pieces);
-        sorted.clear();
-        sorted.extend(
-            self.ends
-                .iter()
-                .map(|&(_, i)| Segment::downward(raw[i as usize])),
-        );
-        self.ends.clear();
-        self.ends
-            .extend(sorted.iter().enumerate().map(|(i, p)| (p.y1, i as u32)));
-        self.heights.sort(&mut self.ends);
-        let area = self.sweep(&sorted, jumps, k, rule);
-        self.pieces = sorted;
+        self.heights.sort(&mut events);
+        let area = self.sweep(&pieces, &events, jumps, k, rule);
+        (self.pieces, self.events) = (pieces, events);
         area
     }
 
@@ -276,7 +339,7 @@ impl Sweep {
     pub(super) fn held(&self) -> u64 {
         held(&self.slot)
             + held(&self.pieces)
-            + held(&self.ends)
+            + held(&self.events)
             + held(&self.leaving)
             + held(&self.touched)
             + held(&self.by_x)
@@ -285,33 +348,40 @@ impl Sweep {
             + self.list.held()
     }
 
-    /// Room in every buffer for a pixel of `n` pieces, charged first (the crossings excepted:
-    /// they grow as they are found). False when the budget refuses.
+    /// Room in every buffer for a pixel of `n` pieces (at most `2n` vertices), charged first (the
+    /// crossings excepted: they grow as they are found). False when the budget refuses.
     fn make_room(&mut self, n: usize) -> bool {
-        let bytes = growth::<(f64, u32)>(self.ends.capacity(), n)
+        let bytes = growth::<(f64, Vertex)>(self.events.capacity(), 2 * n)
             + growth::<Segment>(self.pieces.capacity(), n)
             + growth::<u32>(self.slot.capacity(), n)
             + growth::<(u32, u32)>(self.leaving.capacity(), n)
             + growth::<u32>(self.touched.capacity(), n + 1)
             + growth::<(f64, u32)>(self.by_x.capacity(), n + 1)
-            + self.heights.growth(n)
+            + self.heights.growth(2 * n)
             + self.list.growth(n + 1);
         if !self.charges.charge(RESOLVE, bytes) {
             return false;
         }
-        reserve(&mut self.ends, n);
+        reserve(&mut self.events, 2 * n);
         reserve(&mut self.pieces, n);
         reserve(&mut self.slot, n);
         reserve(&mut self.leaving, n);
         reserve(&mut self.touched, n + 1);
         reserve(&mut self.by_x, n + 1);
-        self.heights.reserve(n);
+        self.heights.reserve(2 * n);
         self.list.reserve(n + 1);
         true
     }
 
-    /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
-    fn sweep(&mut self, pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
+    /// [`Self::area`] for `pieces` with their ends `events` sorted by height.
+    fn sweep(
+        &mut self,
+        pieces: &[Segment],
+        events: &[(f64, Vertex)],
+        jumps: &[(f64, i32)],
+        k: i32,
+        rule: FillRule,
+    ) -> f64 {
         let n = pieces.len();
         self.list.reset(Gap {
             piece: NIL,
@@ -326,55 +396,53 @@ impl Sweep {
         self.event = 0;
         self.area = 0.0;
 
-        let (mut next_start, mut next_end, mut next_jump) = (0, 0, 0);
+        let (mut next, mut next_jump) = (0, 0);
         loop {
             // The next event height (every height is in [0, 1]).
             let mut y = f64::INFINITY;
-            if let Some(p) = pieces.get(next_start) {
-                y = y.min(p.y0);
-            }
-            if let Some(e) = self.ends.get(next_end) {
-                y = y.min(e.0);
+            if let Some(e) = events.get(next) {
+                y = e.0;
             }
             if let Some(j) = jumps.get(next_jump) {
                 y = y.min(j.0);
             }
             if let Some(c) = self.crossings.peek() {
-                y = y.min(c.y);
+                y = y.min(c.y());
             }
             if y == f64::INFINITY {
                 break;
             }
-            let lone = |next: Option<f64>| next != Some(y);
-            if lone(pieces.get(next_start + 1).map(|p| p.y0))
-                && lone(self.ends.get(next_end + 1).map(|e| e.0))
-                && lone(jumps.get(next_jump).map(|j| j.0))
-                && lone(self.crossings.peek().map(|c| c.y))
-                && pieces.get(next_start).is_some_and(|p| p.y0 == y)
-                && self.ends.get(next_end).is_some_and(|e| e.0 == y)
-                && self.pass_vertex(next_start as u32, self.ends[next_end].1, y, pieces, rule)
-            {
-                next_start += 1;
-                next_end += 1;
-                continue;
+            if let Some(&(at, [a, b])) = events.get(next) {
+                let lone = |next: Option<f64>| next != Some(y);
+                if at == y
+                    && b != NIL
+                    && lone(events.get(next + 1).map(|e| e.0))
+                    && lone(jumps.get(next_jump).map(|j| j.0))
+                    && lone(self.crossings.peek().map(|c| c.y()))
+                    && self.pass_vertex([a, b], y, pieces, rule)
+                {
+                    next += 1;
+                    continue;
+                }
             }
             self.event += 1;
             self.touched.clear();
 
             // Neighbours that cross here swap places (if they still are neighbours).
-            while let Some(c) = self.crossings.peek().copied().filter(|c| c.y == y) {
+            while let Some(c) = self.crossings.peek().copied().filter(|c| c.y() == y) {
                 self.crossings.pop();
-                let (sa, sb) = (self.slot[c.a as usize], self.slot[c.b as usize]);
+                let (a, b) = c.pieces();
+                let (sa, sb) = (self.slot[a as usize], self.slot[b as usize]);
                 if sa == NIL || sb == NIL || self.list.next(sa) != sb {
                     continue;
                 }
                 self.touch(self.list.prev(sa), y, pieces, rule);
                 self.touch(sa, y, pieces, rule);
                 self.touch(sb, y, pieces, rule);
-                self.list[sa].piece = c.b;
-                self.list[sb].piece = c.a;
-                self.slot[c.a as usize] = sb;
-                self.slot[c.b as usize] = sa;
+                self.list[sa].piece = b;
+                self.list[sb].piece = a;
+                self.slot[a as usize] = sb;
+                self.slot[b as usize] = sa;
             }
             // The winding along the left side steps.
             while let Some(&(_, step)) = jumps.get(next_jump).filter(|j| j.0 == y) {
@@ -384,55 +452,27 @@ impl Sweep {
             }
             // Pieces that end here leave (their slots once the starts are placed); the gaps
             // on both sides end.
+            let here = &events[next..];
+            let here = &here[..here.iter().take_while(|e| e.0 == y).count()];
+            next += here.len();
             self.leaving.clear();
-            while let Some(&(end, p)) = self.ends.get(next_end) {
-                if end != y {
-                    break;
+            for &(_, [a, b]) in here {
+                for p in [a, b] {
+                    if p == NIL || pieces[p as usize].y0 == y {
+                        continue;
+                    }
+                    self.leave(p, y, pieces, rule);
                 }
-                let s = self.slot[p as usize];
-                self.touch(self.list.prev(s), y, pieces, rule);
-                self.touch(s, y, pieces, rule);
-                self.slot[p as usize] = NIL;
-                self.leaving.push((s, p));
-                next_end += 1;
             }
             // Pieces that start here come in after the last piece left of them (one that
             // leaves here is at its end point); the gap they land in ends.
             let mut last = NIL;
-            while pieces.get(next_start).is_some_and(|p| p.y0 == y) {
-                let p = next_start as u32;
-                // Where to look first: a piece mostly starts where another ends (the one
-                // before it in its chain); or next to the one that started before it (where
-                // two start together, or left to right); or first.
-                let last_left = if last == NIL {
-                    NIL
-                } else {
-                    self.list.prev(last)
-                };
-                let ending = self.leaving.last().map_or(NIL, |l| l.0);
-                let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
-                self.touch(pred, y, pieces, rule);
-                let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
-                let s = if leaves {
-                    // Right after a piece that ends here: instead of coming in after it and
-                    // seeing it go, take its slot.
-                    pred
-                } else {
-                    let gap = Gap {
-                        piece: p,
-                        since: y,
-                        winding: 0,
-                        touched: 0,
-                        derived: 0,
-                    };
-                    let s = self.list.insert_after(pred, gap);
-                    self.touch(s, y, pieces, rule);
-                    s
-                };
-                self.list[s].piece = p;
-                self.slot[p as usize] = s;
-                last = s;
-                next_start += 1;
+            for &(_, [a, b]) in here {
+                for p in [a, b] {
+                    if p != NIL && pieces[p as usize].y0 == y {
+                        last = self.enter(p, last, y, pieces, rule);
+                    }
+                }
             }
             // The slots of the pieces that ended and were not taken go.
             for &(s, p) in &self.leaving {
@@ -459,26 +499,75 @@ impl Sweep {
         self.area
     }
 
-    /// The common event along a chain: at height `y` only piece `old` ends and only piece
-    /// `new` starts, with the same winding step, and `new` goes where `old` was (the place
-    /// [`Self::place`] finds first). Then `new` takes the slot of `old`, the windings of all
-    /// gaps stay, and only the two gaps beside the slot end (their sides bend there) and get
-    /// new neighbours: what the general event does in that case, without its bookkeeping.
-    /// Returns false, changing nothing, when the event is not of that kind.
-    fn pass_vertex(
-        &mut self,
-        new: u32,
-        old: u32,
-        y: f64,
-        pieces: &[Segment],
-        rule: FillRule,
-    ) -> bool {
+    /// Piece `p` ends at height `y`: the gaps on both sides of its slot end, and the slot
+    /// goes once the starts of this height are placed (unless one of them takes it).
+    fn leave(&mut self, p: u32, y: f64, pieces: &[Segment], rule: FillRule) {
+        let s = self.slot[p as usize];
+        self.touch(self.list.prev(s), y, pieces, rule);
+        self.touch(s, y, pieces, rule);
+        self.slot[p as usize] = NIL;
+        self.leaving.push((s, p));
+    }
+
+    /// Piece `p` starts at height `y`, after the piece placed before it at this height in
+    /// slot `last` (NIL if none): it comes in after the last piece left of it (one that
+    /// leaves here is at its end point), and the gap it lands in ends. Returns its slot.
+    fn enter(&mut self, p: u32, last: u32, y: f64, pieces: &[Segment], rule: FillRule) -> u32 {
+        // Where to look first: a piece mostly starts where another ends (the one before it
+        // in its chain); or next to the one that started before it (where two start
+        // together, or left to right); or first.
+        let last_left = if last == NIL {
+            NIL
+        } else {
+            self.list.prev(last)
+        };
+        let ending = self.leaving.last().map_or(NIL, |l| l.0);
+        let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
+        self.touch(pred, y, pieces, rule);
+        let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
+        let s = if leaves {
+            // Right after a piece that ends here: instead of coming in after it and seeing
+            // it go, take its slot.
+            pred
+        } else {
+            let gap = Gap {
+                piece: p,
+                since: y,
+                winding: 0,
+                touched: 0,
+                derived: 0,
+            };
+            let s = self.list.insert_after(pred, gap);
+            self.touch(s, y, pieces, rule);
+            s
+        };
+        self.list[s].piece = p;
+        self.slot[p as usize] = s;
+        s
+    }
+
+    /// The common event along a chain: at height `y` only the vertex `pair` of two pieces,
+    /// of which one, `old`, ends and the other, `new`, starts (so with the same winding
+    /// step). If `new` goes where `old` was (the place [`Self::place`] finds first),
+    /// `new` takes the slot of `old`, the windings of all gaps stay, and only the two gaps
+    /// beside the slot end (their sides bend there) and get new neighbours: what the general
+    /// event does in that case, without its bookkeeping. Returns false, changing nothing,
+    /// when the event is not of that kind.
+    fn pass_vertex(&mut self, pair: Vertex, y: f64, pieces: &[Segment], rule: FillRule) -> bool {
+        let [a, b] = pair;
+        let (old, new) = match (pieces[a as usize].y0 == y, pieces[b as usize].y0 == y) {
+            (false, true) => (a, b),
+            (true, false) => (b, a),
+            _ => return false,
+        };
         let (p_new, p_old) = (&pieces[new as usize], &pieces[old as usize]);
         let s = self.slot[old as usize];
         let next = self.list.next(s);
-        let goes_here = p_new.dir == p_old.dir
-            && left_of(p_old, p_new, y)
-            && (next == NIL || !left_of(&pieces[self.list[next].piece as usize], p_new, y));
+        // `old` is left of `new` just below `y` (`left_of` holds: both are at the vertex at
+        // `y`, and `old` ends there), so `new` goes in its place unless the next piece is
+        // left of it too (it passes through the vertex, on the side `new` leaves to).
+        debug_assert!(p_new.dir == p_old.dir && left_of(p_old, p_new, y));
+        let goes_here = next == NIL || !left_of(&pieces[self.list[next].piece as usize], p_new, y);
         if !goes_here {
             return false;
         }
@@ -627,11 +716,7 @@ impl Sweep {
             self.crossings
                 .reserve_exact(super::charges::target(cap, len + 1) - len);
         }
-        self.crossings.push(Crossing {
-            y: at.clamp(y, end),
-            a,
-            b,
-        });
+        self.crossings.push(Crossing::new(at.clamp(y, end), a, b));
     }
 }
 

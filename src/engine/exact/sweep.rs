@@ -265,15 +265,18 @@ fn chain_ends(raw: &[[f64; 4]], pieces: &mut Vec<Segment>, events: &mut Vec<(f64
 /// What a slot of the active list holds: its piece and the gap to its right.
 #[derive(Clone, Copy, Debug)]
 struct Gap {
+    /// Height since which the piece's term is open.
+    since: f64,
     /// The piece (index into the pieces), NIL for the head and for a slot that has left.
     piece: u32,
-    /// Height where the gap was last opened.
-    since: f64,
     /// Winding inside the gap.
     winding: i32,
+    /// The piece's factor `c` since `since`: whether the rule holds left of it, less whether
+    /// it holds right of it (−1, 0 or 1; 0 for the head).
     /// Event height (counter) at which the gap was last touched, and had its winding derived.
     touched: u32,
     derived: u32,
+    factor: i32,
 }
 
 /// What the resolve's buffers are called in a refusal.
@@ -302,6 +305,11 @@ pub(super) struct Sweep {
     by_x: Vec<(f64, u32)>,
     /// The current event height's counter.
     event: u32,
+    /// The sum of the winding steps of the active pieces: the winding along the pixel's right
+    /// side is the left side's plus this.
+    steps: i32,
+    /// Whether the rule holds along the right side, and since which height.
+    right: (bool, f64),
     area: f64,
 }
 
@@ -384,16 +392,19 @@ impl Sweep {
     ) -> f64 {
         let n = pieces.len();
         self.list.reset(Gap {
-            piece: NIL,
             since: 0.0,
+            piece: NIL,
             winding: k,
             touched: 0,
             derived: 0,
+            factor: 0,
         });
         self.slot.clear();
         self.slot.resize(n, NIL);
         self.crossings.clear();
         self.event = 0;
+        self.steps = 0;
+        self.right = (rule.inside(k), 0.0);
         self.area = 0.0;
 
         let (mut next, mut next_jump) = (0, 0);
@@ -419,7 +430,7 @@ impl Sweep {
                     && lone(events.get(next + 1).map(|e| e.0))
                     && lone(jumps.get(next_jump).map(|j| j.0))
                     && lone(self.crossings.peek().map(|c| c.y()))
-                    && self.pass_vertex([a, b], y, pieces, rule)
+                    && self.pass_vertex([a, b], y, pieces)
                 {
                     next += 1;
                     continue;
@@ -436,9 +447,8 @@ impl Sweep {
                 if sa == NIL || sb == NIL || self.list.next(sa) != sb {
                     continue;
                 }
-                self.touch(self.list.prev(sa), y, pieces, rule);
-                self.touch(sa, y, pieces, rule);
-                self.touch(sb, y, pieces, rule);
+                self.touch(sa, y, pieces);
+                self.touch(sb, y, pieces);
                 self.list[sa].piece = b;
                 self.list[sb].piece = a;
                 self.slot[a as usize] = sb;
@@ -446,31 +456,29 @@ impl Sweep {
             }
             // The winding along the left side steps.
             while let Some(&(_, step)) = jumps.get(next_jump).filter(|j| j.0 == y) {
-                self.touch(HEAD, y, pieces, rule);
+                self.touch(HEAD, y, pieces);
                 self.list[HEAD].winding += step;
                 next_jump += 1;
             }
-            // Pieces that end here leave (their slots once the starts are placed); the gaps
-            // on both sides end.
+            // Pieces that end here leave (their slots once the starts are placed).
             let here = &events[next..];
             let here = &here[..here.iter().take_while(|e| e.0 == y).count()];
             next += here.len();
             self.leaving.clear();
             for &(_, [a, b]) in here {
                 for p in [a, b] {
-                    if p == NIL || pieces[p as usize].y0 == y {
-                        continue;
+                    if p != NIL && pieces[p as usize].y0 != y {
+                        self.leave(p, y, pieces);
                     }
-                    self.leave(p, y, pieces, rule);
                 }
             }
             // Pieces that start here come in after the last piece left of them (one that
-            // leaves here is at its end point); the gap they land in ends.
+            // leaves here is at its end point).
             let mut last = NIL;
             for &(_, [a, b]) in here {
                 for p in [a, b] {
                     if p != NIL && pieces[p as usize].y0 == y {
-                        last = self.enter(p, last, y, pieces, rule);
+                        last = self.enter(p, last, y, pieces);
                     }
                 }
             }
@@ -483,36 +491,47 @@ impl Sweep {
             }
 
             self.derive_windings(y, pieces, rule);
+            self.close_right(y, rule);
 
-            // New neighbours: queue their crossing, if they have one below.
+            // New neighbours: queue their crossing, if they have one below. Every new pair of
+            // neighbours has a touched slot in it.
             for i in 0..self.touched.len() {
                 let s = self.touched[i];
-                let next = self.list.next(s);
                 let piece = self.list[s].piece;
-                if piece != NIL && next != NIL {
+                if piece == NIL {
+                    continue;
+                }
+                let (prev, next) = (self.list.prev(s), self.list.next(s));
+                if prev != HEAD && self.list[prev].touched != self.event {
+                    self.queue_crossing(self.list[prev].piece, piece, y, pieces);
+                }
+                if next != NIL {
                     self.queue_crossing(piece, self.list[next].piece, y, pieces);
                 }
             }
         }
-        // Only the left side is left: its gap runs to the bottom.
-        self.close(HEAD, 1.0, pieces, rule);
+        // No piece is left: the right side's term runs to the bottom.
+        self.close_right(1.0, rule);
         self.area
     }
 
-    /// Piece `p` ends at height `y`: the gaps on both sides of its slot end, and the slot
-    /// goes once the starts of this height are placed (unless one of them takes it).
-    fn leave(&mut self, p: u32, y: f64, pieces: &[Segment], rule: FillRule) {
+    /// Piece `p` ends at height `y`: its term ends, and so does that of the piece right of it
+    /// (its left neighbour changes); the slot goes once the starts of this height are placed
+    /// (unless one of them takes it).
+    fn leave(&mut self, p: u32, y: f64, pieces: &[Segment]) {
         let s = self.slot[p as usize];
-        self.touch(self.list.prev(s), y, pieces, rule);
-        self.touch(s, y, pieces, rule);
+        self.touch(s, y, pieces);
+        self.touch(self.list.next(s), y, pieces);
         self.slot[p as usize] = NIL;
+        self.steps -= pieces[p as usize].dir;
         self.leaving.push((s, p));
     }
 
     /// Piece `p` starts at height `y`, after the piece placed before it at this height in
     /// slot `last` (NIL if none): it comes in after the last piece left of it (one that
-    /// leaves here is at its end point), and the gap it lands in ends. Returns its slot.
-    fn enter(&mut self, p: u32, last: u32, y: f64, pieces: &[Segment], rule: FillRule) -> u32 {
+    /// leaves here is at its end point), and the term of the piece after it ends (its left
+    /// neighbour changes). Returns its slot.
+    fn enter(&mut self, p: u32, last: u32, y: f64, pieces: &[Segment]) -> u32 {
         // Where to look first: a piece mostly starts where another ends (the one before it
         // in its chain); or next to the one that started before it (where two start
         // together, or left to right); or first.
@@ -523,22 +542,24 @@ impl Sweep {
         };
         let ending = self.leaving.last().map_or(NIL, |l| l.0);
         let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
-        self.touch(pred, y, pieces, rule);
+        self.steps += pieces[p as usize].dir;
         let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
         let s = if leaves {
             // Right after a piece that ends here: instead of coming in after it and seeing
-            // it go, take its slot.
+            // it go, take its slot (touched when that piece left).
             pred
         } else {
             let gap = Gap {
-                piece: p,
                 since: y,
+                piece: p,
                 winding: 0,
                 touched: 0,
                 derived: 0,
+                factor: 0,
             };
             let s = self.list.insert_after(pred, gap);
-            self.touch(s, y, pieces, rule);
+            self.touch(s, y, pieces);
+            self.touch(self.list.next(s), y, pieces);
             s
         };
         self.list[s].piece = p;
@@ -548,12 +569,12 @@ impl Sweep {
 
     /// The common event along a chain: at height `y` only the vertex `pair` of two pieces,
     /// of which one, `old`, ends and the other, `new`, starts (so with the same winding
-    /// step). If `new` goes where `old` was (the place [`Self::place`] finds first),
-    /// `new` takes the slot of `old`, the windings of all gaps stay, and only the two gaps
-    /// beside the slot end (their sides bend there) and get new neighbours: what the general
+    /// step). If `new` goes where `old` was (the place [`Self::place`] finds first), `new`
+    /// takes the slot of `old`, and every winding and factor stays: only the term of `old`
+    /// ends, and the two new pairs of neighbours are tested for crossings. What the general
     /// event does in that case, without its bookkeeping. Returns false, changing nothing,
     /// when the event is not of that kind.
-    fn pass_vertex(&mut self, pair: Vertex, y: f64, pieces: &[Segment], rule: FillRule) -> bool {
+    fn pass_vertex(&mut self, pair: Vertex, y: f64, pieces: &[Segment]) -> bool {
         let [a, b] = pair;
         let (old, new) = match (pieces[a as usize].y0 == y, pieces[b as usize].y0 == y) {
             (false, true) => (a, b),
@@ -571,12 +592,11 @@ impl Sweep {
         if !goes_here {
             return false;
         }
-        let prev = self.list.prev(s);
-        self.close(prev, y, pieces, rule);
-        self.close(s, y, pieces, rule);
+        self.close(s, y, pieces);
         self.list[s].piece = new;
         self.slot[old as usize] = NIL;
         self.slot[new as usize] = s;
+        let prev = self.list.prev(s);
         if prev != HEAD {
             self.queue_crossing(self.list[prev].piece, new, y, pieces);
         }
@@ -605,11 +625,14 @@ impl Sweep {
         self.list.locate(is_left)
     }
 
-    /// Touch the gap of slot `s` at height `y`: close it, and remember it for
-    /// [`Self::derive_windings`] and for the crossing test of new neighbours.
+    /// Touch slot `s` (nothing for NIL) at height `y`: end its piece's term, and remember the
+    /// slot for [`Self::derive_windings`] and for the crossing test of new neighbours.
     #[inline]
-    fn touch(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
-        self.close(s, y, pieces, rule);
+    fn touch(&mut self, s: u32, y: f64, pieces: &[Segment]) {
+        if s == NIL {
+            return;
+        }
+        self.close(s, y, pieces);
         let gap = &mut self.list[s];
         if gap.touched != self.event {
             gap.touched = self.event;
@@ -617,33 +640,35 @@ impl Sweep {
         }
     }
 
-    /// Close the gap of slot `s` at height `y` and open it again there: add its area since it
-    /// opened if the rule holds for its winding.
+    /// End the term of the piece of slot `s` at height `y` and open it again there: add
+    /// `c · ∫ x dy` over the height since it opened (the midpoint rule, exact for the linear
+    /// `x`).
     #[inline]
-    fn close(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
-        let gap = self.list[s];
-        let h = y - gap.since;
-        if h <= 0.0 {
-            return;
+    fn close(&mut self, s: u32, y: f64, pieces: &[Segment]) {
+        let gap = &mut self.list[s];
+        let (since, factor) = (gap.since, gap.factor);
+        gap.since = y;
+        let h = y - since;
+        if factor != 0 && h > 0.0 {
+            let x = pieces[gap.piece as usize].x_at(since + 0.5 * h);
+            self.area += factor as f64 * (h * x);
         }
-        if rule.inside(gap.winding) {
-            // A trapezoid: its width at mid-height times its height.
-            let m = gap.since + 0.5 * h;
-            let x_own = match gap.piece {
-                NIL => 0.0,
-                p => pieces[p as usize].x_at(m),
-            };
-            let x_next = match self.list.next(s) {
-                NIL => 1.0,
-                next => pieces[self.list[next].piece as usize].x_at(m),
-            };
-            self.area += h * (x_next - x_own);
+    }
+
+    /// End the right side's term at `y` (an event height, or the bottom), adding its height
+    /// if the rule held there, and open it again with the winding there now.
+    fn close_right(&mut self, y: f64, rule: FillRule) {
+        let (inside, since) = self.right;
+        if inside {
+            self.area += y - since;
         }
-        self.list[s].since = y;
+        self.right = (rule.inside(self.list[HEAD].winding + self.steps), y);
     }
 
     /// Give every touched gap its winding below `y`, left to right: `w(gap of s) = w(gap left
-    /// of s) + dir(s)`, walking on past untouched gaps while their winding changes.
+    /// of s) + dir(s)`, walking on past untouched gaps while their winding changes, and give
+    /// every slot whose neighbouring windings changed its factor again (ending its term
+    /// first).
     fn derive_windings(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
         let event = self.event;
         // Touched slots that are neighbours form runs, each derived in one walk from the gap
@@ -663,24 +688,36 @@ impl Sweep {
         self.by_x.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         for i in 0..self.by_x.len() {
             let mut s = self.by_x[i].1;
+            // Whether the winding left of `s` changed (the head's, touched only by jumps,
+            // stepped before the walk).
+            let mut left_changed = false;
             while s != NIL {
                 let gap = self.list[s];
-                let w = match gap.piece {
-                    NIL => gap.winding,
+                let (w, inside_left) = match gap.piece {
+                    NIL => (gap.winding, false),
                     p => {
                         let left = self.list[self.list.prev(s)].winding;
-                        left + pieces[p as usize].dir
+                        (left + pieces[p as usize].dir, rule.inside(left))
                     }
                 };
                 let pending = gap.touched == event && gap.derived != event;
-                if !pending && gap.winding == w {
+                let changed = gap.winding != w || s == HEAD;
+                if !pending && !changed && !left_changed {
                     break;
                 }
-                // An untouched gap whose winding changes here ends here.
-                self.close(s, y, pieces, rule);
+                // Its factor may change here: its term ends here.
+                self.close(s, y, pieces);
+                let factor = match gap.piece {
+                    NIL => 0,
+                    _ => inside_left as i32 - rule.inside(w) as i32,
+                };
                 let gap = &mut self.list[s];
-                gap.winding = w;
-                gap.derived = event;
+                (gap.winding, gap.factor, gap.derived) = (w, factor, event);
+                if !pending && !changed {
+                    // Only the winding on its left changed: nothing right of it does.
+                    break;
+                }
+                left_changed = changed;
                 s = self.list.next(s);
             }
         }

@@ -724,17 +724,29 @@ impl Sweep {
     }
 
     /// Queue the crossing of neighbours `a` (left) and `b` (right) at height `y`, if they cross
-    /// before the first of them ends.
+    /// before the first of them ends: if `b` is left of `a` there. Where the first ends its
+    /// `x` is its own `x1` (what [`Segment::x_at`] gives there), so the test takes one `x_at`.
+    #[inline]
     fn queue_crossing(&mut self, a: u32, b: u32, y: f64, pieces: &[Segment]) {
         let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
-        let end = pa.y1.min(pb.y1);
-        if end <= y || pb.x_at(end) >= pa.x_at(end) {
-            return;
+        let (end, xa, xb) = if pa.y1 <= pb.y1 {
+            (pa.y1, pa.x1, pb.x_at(pa.y1))
+        } else {
+            (pb.y1, pa.x_at(pb.y1), pb.x1)
+        };
+        if end > y && xb < xa {
+            self.push_crossing(a, b, y, end, xb - xa, pieces);
         }
-        // `d = x_b − x_a` is linear in y: from `d_top` where both are active to `d_end < 0`.
+    }
+
+    /// Queue the crossing of `a` and `b`, whose `x` difference `d = x_b − x_a` is `d_end < 0`
+    /// at `end`, at the zero of `d` (linear in y) below `y`.
+    #[inline(never)]
+    fn push_crossing(&mut self, a: u32, b: u32, y: f64, end: f64, d_end: f64, pieces: &[Segment]) {
+        let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
+        // From `d_top` where both are active to `d_end`.
         let top = pa.y0.max(pb.y0);
         let d_top = pb.x_at(top) - pa.x_at(top);
-        let d_end = pb.x_at(end) - pa.x_at(end);
         let at = if d_top > 0.0 {
             top + (end - top) * (d_top / (d_top - d_end))
         } else {

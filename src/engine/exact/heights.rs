@@ -77,9 +77,14 @@ impl<T: Copy + Default> Heights<T> {
             return;
         }
         let (mut lo, mut hi, mut nan) = (f64::INFINITY, f64::NEG_INFINITY, false);
+        // Plain comparisons (NaN fails them, and is told apart on its own).
         for e in items.iter() {
-            lo = lo.min(e.0);
-            hi = hi.max(e.0);
+            if e.0 < lo {
+                lo = e.0;
+            }
+            if e.0 > hi {
+                hi = e.0;
+            }
             nan |= e.0.is_nan();
         }
         let scale = n as f64 / (hi - lo);
@@ -95,7 +100,10 @@ impl<T: Copy + Default> Heights<T> {
         // bits take a third of the instructions of a conversion to 64 bits (the counts are
         // 32-bit, so `n − 1` fits).
         let last = (n - 1) as f64;
-        let bucket = |y: f64| ((y - lo) * scale).min(last) as u32 as usize;
+        let bucket = |y: f64| {
+            let t = (y - lo) * scale;
+            (if t < last { t } else { last }) as u32 as usize
+        };
         let ends = &mut self.ends;
         ends.clear();
         ends.resize(n, 0);

@@ -236,6 +236,7 @@ pub(super) type Vertex = [u32; 2];
 /// the next, bit for bit; horizontal pieces are in `pieces` (so that indices follow the
 /// chain) but in no vertex. At most `2 · raw.len()` vertices, and `raw.len() + 1` for a
 /// chain of joined pieces.
+#[inline(never)]
 fn chain_ends(raw: &[[f64; 4]], pieces: &mut Vec<Segment>, events: &mut Vec<(f64, Vertex)>) {
     // The far end of the piece before, `(height, piece)`, while the next may share it.
     let mut open: Option<(f64, u32)> = None;
@@ -382,6 +383,7 @@ impl Sweep {
     }
 
     /// [`Self::area`] for `pieces` with their ends `events` sorted by height.
+    #[inline(never)]
     fn sweep(
         &mut self,
         pieces: &[Segment],

@@ -154,7 +154,12 @@ impl Edges {
     }
 
     /// Clip `line` to the canvas and append what is left. Non-finite segments are dropped.
+    #[inline]
     pub fn push(&mut self, line: Line) {
+        // The common case first: both ends on a canvas no wider than FAR, so near.
+        if self.width as f64 <= FAR && self.height as f64 <= FAR && self.keep_inside(line) {
+            return;
+        }
         let far = line.p0.abs().max(line.p1.abs()).max_element();
         if far > FAR && far.is_finite() {
             self.push_far(line, 0);
@@ -182,18 +187,30 @@ impl Edges {
         self.push_far(Line::new(mid, line.p1), depth + 1);
     }
 
-    /// [`Edges::push`] for segments whose coordinates are all moderate.
-    fn push_near(&mut self, line: Line) {
+    /// Keep `line` if both its ends are on the canvas (which also means finite), unless it is
+    /// a point or lies along the bottom side (it touches no pixel); false, doing nothing, if
+    /// an end is off the canvas.
+    #[inline]
+    fn keep_inside(&mut self, line: Line) -> bool {
         let Line { p0, p1 } = line;
         let (w, h) = (self.width as f64, self.height as f64);
-        // The common case: both ends on the canvas (which also means finite).
         let inside = |p: DVec2| p.x >= 0.0 && p.x <= w && p.y >= 0.0 && p.y <= h;
-        if inside(p0) && inside(p1) {
-            if p0 != p1 && !(p0.y == h && p1.y == h) {
-                self.keep(line);
-            }
+        if !(inside(p0) && inside(p1)) {
+            return false;
+        }
+        if p0 != p1 && !(p0.y == h && p1.y == h) {
+            self.keep(line);
+        }
+        true
+    }
+
+    /// [`Edges::push`] for segments whose coordinates are all moderate.
+    fn push_near(&mut self, line: Line) {
+        if self.keep_inside(line) {
             return;
         }
+        let Line { p0, p1 } = line;
+        let (w, h) = (self.width as f64, self.height as f64);
         if !p0.is_finite() || !p1.is_finite() {
             return;
         }

@@ -7,8 +7,9 @@
 //! with the winding carried in from the left, the region between neighbours `i` and `i+1`
 //! is a trapezoid of area `h · (x_{i+1}(y_mid) − x_i(y_mid))`; the pixel's coverage is the
 //! sum over the trapezoids where the fill rule holds. [`super::sweep`] computes that sum in
-//! one pass down the pixel, merging the trapezoids of a gap over the slabs where it does not
-//! change, so it never walks the slabs one by one.
+//! one pass down the pixel, regrouped by piece (each side of a trapezoid belongs to a piece)
+//! and merged over the slabs where a piece's neighbourhood does not change, so it never
+//! walks the slabs one by one.
 //!
 //! The winding just left of the pixel, `w_left(y)`, is not constant along its side when edges
 //! cross that side. Walking down a vertical line, the winding steps by −1 where the path

@@ -19,30 +19,43 @@
 //! # The sweep
 //!
 //! A horizontal line moves down from `y = 0` to `y = 1`, holding the pieces it crosses in
-//! left-to-right order (the active list, [`super::order`]). Each slot of the list owns the
-//! *gap* to its right: the region between its piece (`x = 0` for the head slot) and the next
-//! piece (`x = 1` after the last). The order changes only at *events*: a piece starts or ends,
-//! two neighbours cross, the left side's winding jumps. Between events a gap is a trapezoid of
-//! constant winding whose width is linear in `y`, so its area from `since` down to `y` is, by
-//! the midpoint rule (exact for linear functions),
+//! left-to-right order (the active list, [`super::order`]). Each slot of the list holds a
+//! piece and the winding of the *gap* to its right: the region between its piece (`x = 0`
+//! for the head slot) and the next piece (`x = 1` after the last). The order changes only at
+//! *events*: a piece starts or ends, two neighbours cross, the left side's winding jumps.
+//!
+//! The area is not summed gap by gap but piece by piece. With `I(g) ∈ {0, 1}` whether the
+//! rule holds in gap `g`, the width where it holds at height `y` is `Σ_g I(g) (x_right(g) −
+//! x_left(g))`; gathering the terms of each piece `p` (the right side of the gap left of it
+//! and the left side of the gap right of it) gives
 //!
 //! ```text
-//! (y − since) · (x_next(m) − x_own(m)),   m = (since + y) / 2.
+//! Σ_p c(p) · x_p(y) + I(gap at the right side),   c(p) = I(left of p) − I(right of p),
 //! ```
 //!
-//! A gap is *closed* (that area added if the rule holds for its winding) when an event touches
-//! it, and reopened from there. All events at one height are taken together; then windings
-//! are derived again left to right from each touched gap, by
+//! `c(p) ∈ {−1, 0, 1}`. Between events `c(p)` is constant and `x_p` linear, so the term of
+//! `p` from `since` down to `y` is, by the midpoint rule (exact for linear functions),
+//!
+//! ```text
+//! c(p) · (y − since) · x_p(m),   m = (since + y) / 2,
+//! ```
+//!
+//! and the right side's term is `(y − since)` where the rule holds along it: there the
+//! winding is the left side's plus the steps of all active pieces, kept as one sum. A
+//! slot's term is *closed* (added, and opened again from there) when an event touches the
+//! slot or changes the windings on either side of its piece. All events at one height are
+//! taken together; then windings are derived again left to right from each touched slot, by
 //!
 //! ```text
 //! w(gap of s) = w(gap left of s) + dir(piece of s),
 //! ```
 //!
-//! and the walk goes on past untouched gaps while it changes their winding (closing them):
-//! that is how a horizontal piece at that height, which changes the winding of the gaps it
-//! spans, is taken into account. So after every event height each gap holds the winding of
-//! its inside, whether or not the pieces balance at every vertex; no slab is ever walked
-//! across the whole pixel.
+//! and the walk goes on past untouched gaps while it changes their winding (closing their
+//! terms, and that of the first slot right of them, whose left winding changed): that is how
+//! a horizontal piece at that height, which changes the winding of the gaps it spans, is
+//! taken into account. So after every event height each gap holds the winding of its
+//! inside and each slot its `c`, whether or not the pieces balance at every vertex; no slab
+//! is ever walked across the whole pixel.
 //!
 //! Crossings (Bentley–Ottmann): two pieces that cross are neighbours in the list just above
 //! the crossing, so it is enough to test each new pair of neighbours. If the right one is
@@ -55,7 +68,8 @@
 //!
 //! With n pieces and k crossings between them (those with horizontal pieces included):
 //!
-//! - ordering starts and ends by height: a bucket sort, O(n) for heights spread over the
+//! - ordering the vertices of the chains by height (one event where a chain goes on down or
+//!   up, so about n for n joined pieces): a bucket sort, O(n) for heights spread over the
 //!   pixel, O(n log n) at worst ([`super::heights`]);
 //! - placing a start: O(1) next to a hinted slot (where a piece ends, next to the start
 //!   before it, or first), else one tree descent, O(log n) expected ([`super::order`]);
@@ -66,9 +80,9 @@
 //!   touched runs of one height sorted by x.
 //!
 //! The common event of a chain, one piece ending where the next of the same direction
-//! starts and nothing else at that height, changes no winding: it closes the two gaps beside
-//! the slot and tests the two new pairs of neighbours, and nothing more
-//! ([`Sweep::pass_vertex`]).
+//! starts and nothing else at that height, changes no winding and no `c`: it closes the term
+//! of the piece that ends, hands its slot to the next, and tests the two new pairs of
+//! neighbours, and nothing more ([`Sweep::pass_vertex`]).
 //!
 //! In all O((n + k) log n) time and O(n + k) memory, against O(n (n + k)) for walking every
 //! slab.
@@ -78,8 +92,8 @@
 //! Topology comes from comparisons of positions computed from the pieces' own end points (the
 //! same formula everywhere, exact at both ends, so pieces that meet at a vertex meet exactly),
 //! never from an accumulated position. A crossing height off by rounding leaves two pieces in
-//! the wrong order only while their x positions differ by rounding; a gap's area is off by a
-//! few ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
+//! the wrong order only while their x positions differ by rounding; a term is off by a few
+//! ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
 
 use super::charges::{growth, held, reserve, Charges};
 use super::heights::Heights;

@@ -190,6 +190,7 @@ impl<T: Copy> OrderedList<T> {
 
     /// Put a new slot holding `value` right after `pred` (which may be [`HEAD`]), and return
     /// it: one taken out before, or else a fresh one.
+    #[inline]
     pub(super) fn insert_after(&mut self, pred: u32, value: T) -> u32 {
         let succ = self.next(pred);
         let node = Node {
@@ -249,6 +250,7 @@ impl<T: Copy> OrderedList<T> {
 
     /// Take slot `s` out of the list and the tree. It keeps its value until it is handed out
     /// again by a later [`Self::insert_after`].
+    #[inline]
     pub(super) fn remove(&mut self, s: u32) {
         let Node { prev, next, .. } = self.nodes[s as usize];
         self.nodes[prev as usize].next = next;

@@ -506,25 +506,8 @@ impl Sweep {
                 }
             }
 
-            self.derive_windings(y, pieces, rule);
+            self.settle(y, pieces, rule);
             self.close_right(y, rule);
-
-            // New neighbours: queue their crossing, if they have one below. Every new pair of
-            // neighbours has a touched slot in it.
-            for i in 0..self.touched.len() {
-                let s = self.touched[i];
-                let piece = self.list[s].piece;
-                if piece == NIL {
-                    continue;
-                }
-                let (prev, next) = (self.list.prev(s), self.list.next(s));
-                if prev != HEAD && self.list[prev].touched != self.event {
-                    self.queue_crossing(self.list[prev].piece, piece, y, pieces);
-                }
-                if next != NIL {
-                    self.queue_crossing(piece, self.list[next].piece, y, pieces);
-                }
-            }
         }
         // No piece is left: the right side's term runs to the bottom.
         self.close_right(1.0, rule);
@@ -642,7 +625,7 @@ impl Sweep {
     }
 
     /// Touch slot `s` (nothing for NIL) at height `y`: end its piece's term, and remember the
-    /// slot for [`Self::derive_windings`] and for the crossing test of new neighbours.
+    /// slot for [`Self::settle`] and for the crossing test of new neighbours.
     #[inline]
     fn touch(&mut self, s: u32, y: f64, pieces: &[Segment]) {
         if s == NIL {
@@ -681,24 +664,35 @@ impl Sweep {
         self.right = (rule.inside(self.list[HEAD].winding + self.steps), y);
     }
 
-    /// Give every touched gap its winding below `y`, left to right: `w(gap of s) = w(gap left
-    /// of s) + dir(s)`, walking on past untouched gaps while their winding changes, and give
-    /// every slot whose neighbouring windings changed its factor again (ending its term
-    /// first).
-    fn derive_windings(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
+    /// After the events at height `y`: queue the crossings of new neighbours (every new pair
+    /// of neighbours has a touched slot in it), then give every touched gap its winding below
+    /// `y`, left to right: `w(gap of s) = w(gap left of s) + dir(s)`, walking on past
+    /// untouched gaps while their winding changes, and give every slot whose neighbouring
+    /// windings changed its factor again (ending its term first).
+    fn settle(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
         let event = self.event;
         // Touched slots that are neighbours form runs, each derived in one walk from the gap
         // left of it. Runs are walked left to right, so that each starts from a settled gap.
         self.by_x.clear();
-        for &s in &self.touched {
-            match self.list[s].piece {
-                _ if s == HEAD => self.by_x.push((-1.0, s)),
-                NIL => {} // gone
-                p => {
-                    if self.list[self.list.prev(s)].touched != event {
-                        self.by_x.push((pieces[p as usize].x_at(y), s));
-                    }
+        for i in 0..self.touched.len() {
+            let s = self.touched[i];
+            let piece = self.list[s].piece;
+            if s == HEAD {
+                self.by_x.push((-1.0, s));
+                continue;
+            }
+            if piece == NIL {
+                continue; // gone
+            }
+            let (prev, next) = (self.list.prev(s), self.list.next(s));
+            if self.list[prev].touched != event {
+                self.by_x.push((pieces[piece as usize].x_at(y), s));
+                if prev != HEAD {
+                    self.queue_crossing(self.list[prev].piece, piece, y, pieces);
                 }
+            }
+            if next != NIL {
+                self.queue_crossing(piece, self.list[next].piece, y, pieces);
             }
         }
         self.by_x.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));

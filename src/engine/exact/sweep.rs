@@ -252,18 +252,23 @@ pub(super) type Vertex = [u32; 2];
 /// chain of joined pieces.
 #[inline(never)]
 fn chain_ends(raw: &[[f64; 4]], pieces: &mut Vec<Segment>, events: &mut Vec<(f64, Vertex)>) {
+    let first = pieces.len() as u32;
+    pieces.extend(raw.iter().map(|&p| {
+        if p[1] == p[3] {
+            Segment::horizontal(p)
+        } else {
+            Segment::downward(p)
+        }
+    }));
     // The far end of the piece before, `(height, piece)`, while the next may share it.
     let mut open: Option<(f64, u32)> = None;
     let mut far_end = [f64::NAN; 2];
     let alone = |(y, p): (f64, u32)| (y, [p, NIL]);
-    for p in raw {
-        let id = pieces.len() as u32;
+    for (id, p) in (first..).zip(raw) {
         if p[1] == p[3] {
-            pieces.push(Segment::horizontal(*p));
             events.extend(open.take().map(alone));
             continue;
         }
-        pieces.push(Segment::downward(*p));
         match open.take() {
             Some((y, before)) if far_end == [p[0], p[1]] => events.push((y, [before, id])),
             before => {

@@ -249,7 +249,8 @@ pub(super) type Vertex = [u32; 2];
 /// the order of the chain. Two pieces meet at a vertex where the end of one is the start of
 /// the next, bit for bit; horizontal pieces are in `pieces` (so that indices follow the
 /// chain) but in no vertex. At most `2 · raw.len()` vertices, and `raw.len() + 1` for a
-/// chain of joined pieces.
+/// chain of joined pieces. (Out of line, as is [`Sweep::sweep`]: inlined into
+/// [`Sweep::area`] they execute more instructions, by callgrind.)
 #[inline(never)]
 fn chain_ends(raw: &[[f64; 4]], pieces: &mut Vec<Segment>, events: &mut Vec<(f64, Vertex)>) {
     let first = pieces.len() as u32;

@@ -19,30 +19,43 @@
 //! # The sweep
 //!
 //! A horizontal line moves down from `y = 0` to `y = 1`, holding the pieces it crosses in
-//! left-to-right order (the active list, [`super::order`]). Each slot of the list owns the
-//! *gap* to its right: the region between its piece (`x = 0` for the head slot) and the next
-//! piece (`x = 1` after the last). The order changes only at *events*: a piece starts or ends,
-//! two neighbours cross, the left side's winding jumps. Between events a gap is a trapezoid of
-//! constant winding whose width is linear in `y`, so its area from `since` down to `y` is, by
-//! the midpoint rule (exact for linear functions),
+//! left-to-right order (the active list, [`super::order`]). Each slot of the list holds a
+//! piece and the winding of the *gap* to its right: the region between its piece (`x = 0`
+//! for the head slot) and the next piece (`x = 1` after the last). The order changes only at
+//! *events*: a piece starts or ends, two neighbours cross, the left side's winding jumps.
+//!
+//! The area is not summed gap by gap but piece by piece. With `I(g) ∈ {0, 1}` whether the
+//! rule holds in gap `g`, the width where it holds at height `y` is `Σ_g I(g) (x_right(g) −
+//! x_left(g))`; gathering the terms of each piece `p` (the right side of the gap left of it
+//! and the left side of the gap right of it) gives
 //!
 //! ```text
-//! (y − since) · (x_next(m) − x_own(m)),   m = (since + y) / 2.
+//! Σ_p c(p) · x_p(y) + I(gap at the right side),   c(p) = I(left of p) − I(right of p),
 //! ```
 //!
-//! A gap is *closed* (that area added if the rule holds for its winding) when an event touches
-//! it, and reopened from there. All events at one height are taken together; then windings
-//! are derived again left to right from each touched gap, by
+//! `c(p) ∈ {−1, 0, 1}`. Between events `c(p)` is constant and `x_p` linear, so the term of
+//! `p` from `since` down to `y` is, by the midpoint rule (exact for linear functions),
+//!
+//! ```text
+//! c(p) · (y − since) · x_p(m),   m = (since + y) / 2,
+//! ```
+//!
+//! and the right side's term is `(y − since)` where the rule holds along it: there the
+//! winding is the left side's plus the steps of all active pieces, kept as one sum. A
+//! slot's term is *closed* (added, and opened again from there) when an event touches the
+//! slot or changes the windings on either side of its piece. All events at one height are
+//! taken together; then windings are derived again left to right from each touched slot, by
 //!
 //! ```text
 //! w(gap of s) = w(gap left of s) + dir(piece of s),
 //! ```
 //!
-//! and the walk goes on past untouched gaps while it changes their winding (closing them):
-//! that is how a horizontal piece at that height, which changes the winding of the gaps it
-//! spans, is taken into account. So after every event height each gap holds the winding of
-//! its inside, whether or not the pieces balance at every vertex; no slab is ever walked
-//! across the whole pixel.
+//! and the walk goes on past untouched gaps while it changes their winding (closing their
+//! terms, and that of the first slot right of them, whose left winding changed): that is how
+//! a horizontal piece at that height, which changes the winding of the gaps it spans, is
+//! taken into account. So after every event height each gap holds the winding of its
+//! inside and each slot its `c`, whether or not the pieces balance at every vertex; no slab
+//! is ever walked across the whole pixel.
 //!
 //! Crossings (Bentley–Ottmann): two pieces that cross are neighbours in the list just above
 //! the crossing, so it is enough to test each new pair of neighbours. If the right one is
@@ -55,7 +68,8 @@
 //!
 //! With n pieces and k crossings between them (those with horizontal pieces included):
 //!
-//! - ordering starts and ends by height: a bucket sort, O(n) for heights spread over the
+//! - ordering the vertices of the chains by height (one event where a chain goes on down or
+//!   up, so about n for n joined pieces): a bucket sort, O(n) for heights spread over the
 //!   pixel, O(n log n) at worst ([`super::heights`]);
 //! - placing a start: O(1) next to a hinted slot (where a piece ends, next to the start
 //!   before it, or first), else one tree descent, O(log n) expected ([`super::order`]);
@@ -66,9 +80,9 @@
 //!   touched runs of one height sorted by x.
 //!
 //! The common event of a chain, one piece ending where the next of the same direction
-//! starts and nothing else at that height, changes no winding: it closes the two gaps beside
-//! the slot and tests the two new pairs of neighbours, and nothing more
-//! ([`Sweep::pass_vertex`]).
+//! starts and nothing else at that height, changes no winding and no `c`: it closes the term
+//! of the piece that ends, hands its slot to the next, and tests the two new pairs of
+//! neighbours, and nothing more ([`Sweep::pass_vertex`]).
 //!
 //! In all O((n + k) log n) time and O(n + k) memory, against O(n (n + k)) for walking every
 //! slab.
@@ -78,8 +92,8 @@
 //! Topology comes from comparisons of positions computed from the pieces' own end points (the
 //! same formula everywhere, exact at both ends, so pieces that meet at a vertex meet exactly),
 //! never from an accumulated position. A crossing height off by rounding leaves two pieces in
-//! the wrong order only while their x positions differ by rounding; a gap's area is off by a
-//! few ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
+//! the wrong order only while their x positions differ by rounding; a term is off by a few
+//! ulp of 1 times its height. The area is exact up to about `(n + k) · 1e-16` px².
 
 use super::charges::{growth, held, reserve, Charges};
 use super::heights::Heights;
@@ -87,6 +101,7 @@ use super::order::{OrderedList, HEAD, NIL};
 use crate::scene::FillRule;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::mem::take;
 use std::ops::Range;
 
 /// A piece oriented top to bottom (`y0 < y1`), in local pixel coordinates, with the winding
@@ -115,6 +130,20 @@ impl Segment {
             y1,
             slope,
             dir,
+        }
+    }
+
+    /// A horizontal piece, kept in its place along its chain but never in the sweep: no
+    /// horizontal line crosses it.
+    #[inline]
+    fn horizontal(p: [f64; 4]) -> Self {
+        Segment {
+            x0: p[0],
+            y0: p[1],
+            x1: p[2],
+            y1: p[3],
+            slope: 0.0,
+            dir: 0,
         }
     }
 
@@ -155,48 +184,120 @@ fn left_of(old: &Segment, new: &Segment, y: f64) -> bool {
 }
 
 /// A queued crossing: pieces `a` (left) and `b` (right) swap at height `y`. The queue is a
-/// max-heap, so the order is reversed: lowest `y` first.
-#[derive(Clone, Copy, Debug)]
+/// max-heap, so the order is reversed: lowest `y` first, then by `a` and `b`. The height is
+/// kept as the integer whose order is [`f64::total_cmp`]'s (its bits, with the magnitude
+/// bits flipped for negative numbers), and the pair as one integer, so a comparison in the
+/// heap is two integer comparisons.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Crossing {
-    y: f64,
-    a: u32,
-    b: u32,
+    key: i64,
+    /// `a` in the high half, `b` in the low.
+    pair: u64,
+}
+
+impl Crossing {
+    fn new(y: f64, a: u32, b: u32) -> Self {
+        Crossing {
+            key: total_order_key(y.to_bits() as i64),
+            pair: (a as u64) << 32 | b as u64,
+        }
+    }
+
+    /// The pieces that cross, left one first above the crossing.
+    #[inline]
+    fn pieces(&self) -> (u32, u32) {
+        ((self.pair >> 32) as u32, self.pair as u32)
+    }
+
+    /// The height of the crossing.
+    #[inline]
+    fn y(&self) -> f64 {
+        f64::from_bits(total_order_key(self.key) as u64)
+    }
+}
+
+/// The map of f64 bits to integers ordered as [`f64::total_cmp`] orders the numbers, its
+/// own inverse: negative numbers (sign bit set) have their other bits flipped.
+#[inline]
+fn total_order_key(bits: i64) -> i64 {
+    bits ^ (((bits >> 63) as u64) >> 1) as i64
 }
 
 impl Ord for Crossing {
+    #[inline]
     fn cmp(&self, other: &Self) -> Ordering {
-        (other.y.total_cmp(&self.y))
-            .then(other.a.cmp(&self.a))
-            .then(other.b.cmp(&self.b))
+        (other.key, other.pair).cmp(&(self.key, self.pair))
     }
 }
 
 impl PartialOrd for Crossing {
+    #[inline]
     fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
         Some(self.cmp(other))
     }
 }
 
-impl PartialEq for Crossing {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
+/// A vertex of a chain, as an event of the sweep: the one or two non-horizontal pieces that
+/// meet there (the one before first along the chain, NIL where there is none). Each piece
+/// starts there if the vertex is its top (`y0` is the vertex's height, bit for bit), else it
+/// ends there: where the chain goes on down or up, one ends and the other starts; at a turn
+/// both start or both end.
+pub(super) type Vertex = [u32; 2];
 
-impl Eq for Crossing {}
+/// Append the pieces of one chain `raw` (each `[x0, y0, x1, y1]` in travel order) to
+/// `pieces`, oriented top to bottom, and their vertices to `events` as `(height, vertex)` in
+/// the order of the chain. Two pieces meet at a vertex where the end of one is the start of
+/// the next, bit for bit; horizontal pieces are in `pieces` (so that indices follow the
+/// chain) but in no vertex. At most `2 · raw.len()` vertices, and `raw.len() + 1` for a
+/// chain of joined pieces. (Out of line, as is [`Sweep::sweep`]: inlined into
+/// [`Sweep::area`] they execute more instructions, by callgrind.)
+#[inline(never)]
+fn chain_ends(raw: &[[f64; 4]], pieces: &mut Vec<Segment>, events: &mut Vec<(f64, Vertex)>) {
+    let first = pieces.len() as u32;
+    pieces.extend(raw.iter().map(|&p| {
+        if p[1] == p[3] {
+            Segment::horizontal(p)
+        } else {
+            Segment::downward(p)
+        }
+    }));
+    // The far end of the piece before, `(height, piece)`, while the next may share it.
+    let mut open: Option<(f64, u32)> = None;
+    let mut far_end = [f64::NAN; 2];
+    let alone = |(y, p): (f64, u32)| (y, [p, NIL]);
+    for (id, p) in (first..).zip(raw) {
+        if p[1] == p[3] {
+            events.extend(open.take().map(alone));
+            continue;
+        }
+        match open.take() {
+            Some((y, before)) if far_end == [p[0], p[1]] => events.push((y, [before, id])),
+            before => {
+                events.extend(before.map(alone));
+                events.push((p[1], [id, NIL]));
+            }
+        }
+        open = Some((p[3], id));
+        far_end = [p[2], p[3]];
+    }
+    events.extend(open.map(alone));
+}
 
 /// What a slot of the active list holds: its piece and the gap to its right.
 #[derive(Clone, Copy, Debug)]
 struct Gap {
+    /// Height since which the piece's term is open.
+    since: f64,
     /// The piece (index into the pieces), NIL for the head and for a slot that has left.
     piece: u32,
-    /// Height where the gap was last opened.
-    since: f64,
     /// Winding inside the gap.
     winding: i32,
+    /// The piece's factor `c` since `since`: whether the rule holds left of it, less whether
+    /// it holds right of it (−1, 0 or 1; 0 for the head).
     /// Event height (counter) at which the gap was last touched, and had its winding derived.
     touched: u32,
     derived: u32,
+    factor: i32,
 }
 
 /// What the resolve's buffers are called in a refusal.
@@ -212,10 +313,11 @@ pub(super) struct Sweep {
     list: OrderedList<Gap>,
     /// Per piece: its slot while it is active, NIL before and after.
     slot: Vec<u32>,
-    /// The pieces in the order they start, and `(y1, piece)` in the order they end.
+    /// The pieces in the order of their chains (horizontal ones too, which never take part).
     pieces: Vec<Segment>,
-    ends: Vec<(f64, u32)>,
-    heights: Heights,
+    /// The vertices of the pieces by height, see [`Vertex`].
+    events: Vec<(f64, Vertex)>,
+    heights: Heights<Vertex>,
     /// The slots of the pieces ending at the current height, with those pieces.
     leaving: Vec<(u32, u32)>,
     crossings: BinaryHeap<Crossing>,
@@ -224,6 +326,11 @@ pub(super) struct Sweep {
     by_x: Vec<(f64, u32)>,
     /// The current event height's counter.
     event: u32,
+    /// The sum of the winding steps of the active pieces: the winding along the pixel's right
+    /// side is the left side's plus this.
+    steps: i32,
+    /// Whether the rule holds along the right side, and since which height.
+    right: (bool, f64),
     area: f64,
 }
 
@@ -243,32 +350,17 @@ impl Sweep {
         if !self.make_room(chains.clone().map(|r| r.len()).sum()) {
             return 0.0;
         }
-        // The pieces in the order they start, and their ends in order: sorted by height, ties
-        // kept in the order they come (along their chains, so pieces that meet at a vertex
-        // come together and the sweep visits its memory mostly in order). Oriented while
-        // copied in that order: the pieces are read from the walk's buffer, not copied twice.
-        self.ends.clear();
+        // The pieces as they come (along their chains, so that the sweep visits its memory
+        // mostly in order), and their ends sorted by height, ties kept in that order.
+        let (mut pieces, mut events) = (take(&mut self.pieces), take(&mut self.events));
+        pieces.clear();
+        events.clear();
         for r in chains {
-            for (i, p) in raw[r.clone()].iter().enumerate() {
-                if p[1] != p[3] {
-                    self.ends.push((p[1].min(p[3]), (r.start + i) as u32));
-                }
-            }
+            chain_ends(&raw[r], &mut pieces, &mut events);
         }
-        self.heights.sort(&mut self.ends);
-        let mut sorted = std::mem::take(&mut self.pieces);
-        sorted.clear();
-        sorted.extend(
-            self.ends
-                .iter()
-                .map(|&(_, i)| Segment::downward(raw[i as usize])),
-        );
-        self.ends.clear();
-        self.ends
-            .extend(sorted.iter().enumerate().map(|(i, p)| (p.y1, i as u32)));
-        self.heights.sort(&mut self.ends);
-        let area = self.sweep(&sorted, jumps, k, rule);
-        self.pieces = sorted;
+        self.heights.sort(&mut events);
+        let area = self.sweep(&pieces, &events, jumps, k, rule);
+        (self.pieces, self.events) = (pieces, events);
         area
     }
 
@@ -276,7 +368,7 @@ impl Sweep {
     pub(super) fn held(&self) -> u64 {
         held(&self.slot)
             + held(&self.pieces)
-            + held(&self.ends)
+            + held(&self.events)
             + held(&self.leaving)
             + held(&self.touched)
             + held(&self.by_x)
@@ -285,154 +377,132 @@ impl Sweep {
             + self.list.held()
     }
 
-    /// Room in every buffer for a pixel of `n` pieces, charged first (the crossings excepted:
-    /// they grow as they are found). False when the budget refuses.
+    /// Room in every buffer for a pixel of `n` pieces (at most `2n` vertices), charged first (the
+    /// crossings excepted: they grow as they are found). False when the budget refuses.
     fn make_room(&mut self, n: usize) -> bool {
-        let bytes = growth::<(f64, u32)>(self.ends.capacity(), n)
+        let bytes = growth::<(f64, Vertex)>(self.events.capacity(), 2 * n)
             + growth::<Segment>(self.pieces.capacity(), n)
             + growth::<u32>(self.slot.capacity(), n)
             + growth::<(u32, u32)>(self.leaving.capacity(), n)
             + growth::<u32>(self.touched.capacity(), n + 1)
             + growth::<(f64, u32)>(self.by_x.capacity(), n + 1)
-            + self.heights.growth(n)
+            + self.heights.growth(2 * n)
             + self.list.growth(n + 1);
         if !self.charges.charge(RESOLVE, bytes) {
             return false;
         }
-        reserve(&mut self.ends, n);
+        reserve(&mut self.events, 2 * n);
         reserve(&mut self.pieces, n);
         reserve(&mut self.slot, n);
         reserve(&mut self.leaving, n);
         reserve(&mut self.touched, n + 1);
         reserve(&mut self.by_x, n + 1);
-        self.heights.reserve(n);
+        self.heights.reserve(2 * n);
         self.list.reserve(n + 1);
         true
     }
 
-    /// [`Self::area`] for `pieces` in the order they start, with `self.ends` ready.
-    fn sweep(&mut self, pieces: &[Segment], jumps: &[(f64, i32)], k: i32, rule: FillRule) -> f64 {
+    /// [`Self::area`] for `pieces` with their ends `events` sorted by height.
+    #[inline(never)]
+    fn sweep(
+        &mut self,
+        pieces: &[Segment],
+        events: &[(f64, Vertex)],
+        jumps: &[(f64, i32)],
+        k: i32,
+        rule: FillRule,
+    ) -> f64 {
         let n = pieces.len();
         self.list.reset(Gap {
-            piece: NIL,
             since: 0.0,
+            piece: NIL,
             winding: k,
             touched: 0,
             derived: 0,
+            factor: 0,
         });
         self.slot.clear();
         self.slot.resize(n, NIL);
         self.crossings.clear();
         self.event = 0;
+        self.steps = 0;
+        self.right = (rule.inside(k), 0.0);
         self.area = 0.0;
 
-        let (mut next_start, mut next_end, mut next_jump) = (0, 0, 0);
+        let (mut next, mut next_jump) = (0, 0);
         loop {
             // The next event height (every height is in [0, 1]).
             let mut y = f64::INFINITY;
-            if let Some(p) = pieces.get(next_start) {
-                y = y.min(p.y0);
-            }
-            if let Some(e) = self.ends.get(next_end) {
-                y = y.min(e.0);
+            if let Some(e) = events.get(next) {
+                y = e.0;
             }
             if let Some(j) = jumps.get(next_jump) {
                 y = y.min(j.0);
             }
             if let Some(c) = self.crossings.peek() {
-                y = y.min(c.y);
+                y = y.min(c.y());
             }
             if y == f64::INFINITY {
                 break;
             }
-            let lone = |next: Option<f64>| next != Some(y);
-            if lone(pieces.get(next_start + 1).map(|p| p.y0))
-                && lone(self.ends.get(next_end + 1).map(|e| e.0))
-                && lone(jumps.get(next_jump).map(|j| j.0))
-                && lone(self.crossings.peek().map(|c| c.y))
-                && pieces.get(next_start).is_some_and(|p| p.y0 == y)
-                && self.ends.get(next_end).is_some_and(|e| e.0 == y)
-                && self.pass_vertex(next_start as u32, self.ends[next_end].1, y, pieces, rule)
-            {
-                next_start += 1;
-                next_end += 1;
-                continue;
+            if let Some(&(at, [a, b])) = events.get(next) {
+                let lone = |next: Option<f64>| next != Some(y);
+                if at == y
+                    && b != NIL
+                    && lone(events.get(next + 1).map(|e| e.0))
+                    && lone(jumps.get(next_jump).map(|j| j.0))
+                    && lone(self.crossings.peek().map(|c| c.y()))
+                    && self.pass_vertex([a, b], y, pieces)
+                {
+                    next += 1;
+                    continue;
+                }
             }
             self.event += 1;
             self.touched.clear();
 
             // Neighbours that cross here swap places (if they still are neighbours).
-            while let Some(c) = self.crossings.peek().copied().filter(|c| c.y == y) {
+            while let Some(c) = self.crossings.peek().copied().filter(|c| c.y() == y) {
                 self.crossings.pop();
-                let (sa, sb) = (self.slot[c.a as usize], self.slot[c.b as usize]);
+                let (a, b) = c.pieces();
+                let (sa, sb) = (self.slot[a as usize], self.slot[b as usize]);
                 if sa == NIL || sb == NIL || self.list.next(sa) != sb {
                     continue;
                 }
-                self.touch(self.list.prev(sa), y, pieces, rule);
-                self.touch(sa, y, pieces, rule);
-                self.touch(sb, y, pieces, rule);
-                self.list[sa].piece = c.b;
-                self.list[sb].piece = c.a;
-                self.slot[c.a as usize] = sb;
-                self.slot[c.b as usize] = sa;
+                self.touch(sa, y, pieces);
+                self.touch(sb, y, pieces);
+                self.list[sa].piece = b;
+                self.list[sb].piece = a;
+                self.slot[a as usize] = sb;
+                self.slot[b as usize] = sa;
             }
             // The winding along the left side steps.
             while let Some(&(_, step)) = jumps.get(next_jump).filter(|j| j.0 == y) {
-                self.touch(HEAD, y, pieces, rule);
+                self.touch(HEAD, y, pieces);
                 self.list[HEAD].winding += step;
                 next_jump += 1;
             }
-            // Pieces that end here leave (their slots once the starts are placed); the gaps
-            // on both sides end.
+            // Pieces that end here leave (their slots once the starts are placed).
+            let here = &events[next..];
+            let here = &here[..here.iter().take_while(|e| e.0 == y).count()];
+            next += here.len();
             self.leaving.clear();
-            while let Some(&(end, p)) = self.ends.get(next_end) {
-                if end != y {
-                    break;
+            for &(_, [a, b]) in here {
+                for p in [a, b] {
+                    if p != NIL && pieces[p as usize].y0 != y {
+                        self.leave(p, y, pieces);
+                    }
                 }
-                let s = self.slot[p as usize];
-                self.touch(self.list.prev(s), y, pieces, rule);
-                self.touch(s, y, pieces, rule);
-                self.slot[p as usize] = NIL;
-                self.leaving.push((s, p));
-                next_end += 1;
             }
             // Pieces that start here come in after the last piece left of them (one that
-            // leaves here is at its end point); the gap they land in ends.
+            // leaves here is at its end point).
             let mut last = NIL;
-            while pieces.get(next_start).is_some_and(|p| p.y0 == y) {
-                let p = next_start as u32;
-                // Where to look first: a piece mostly starts where another ends (the one
-                // before it in its chain); or next to the one that started before it (where
-                // two start together, or left to right); or first.
-                let last_left = if last == NIL {
-                    NIL
-                } else {
-                    self.list.prev(last)
-                };
-                let ending = self.leaving.last().map_or(NIL, |l| l.0);
-                let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
-                self.touch(pred, y, pieces, rule);
-                let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
-                let s = if leaves {
-                    // Right after a piece that ends here: instead of coming in after it and
-                    // seeing it go, take its slot.
-                    pred
-                } else {
-                    let gap = Gap {
-                        piece: p,
-                        since: y,
-                        winding: 0,
-                        touched: 0,
-                        derived: 0,
-                    };
-                    let s = self.list.insert_after(pred, gap);
-                    self.touch(s, y, pieces, rule);
-                    s
-                };
-                self.list[s].piece = p;
-                self.slot[p as usize] = s;
-                last = s;
-                next_start += 1;
+            for &(_, [a, b]) in here {
+                for p in [a, b] {
+                    if p != NIL && pieces[p as usize].y0 == y {
+                        last = self.enter(p, last, y, pieces);
+                    }
+                }
             }
             // The slots of the pieces that ended and were not taken go.
             for &(s, p) in &self.leaving {
@@ -442,52 +512,96 @@ impl Sweep {
                 }
             }
 
-            self.derive_windings(y, pieces, rule);
-
-            // New neighbours: queue their crossing, if they have one below.
-            for i in 0..self.touched.len() {
-                let s = self.touched[i];
-                let next = self.list.next(s);
-                let piece = self.list[s].piece;
-                if piece != NIL && next != NIL {
-                    self.queue_crossing(piece, self.list[next].piece, y, pieces);
-                }
-            }
+            self.settle(y, pieces, rule);
+            self.close_right(y, rule);
         }
-        // Only the left side is left: its gap runs to the bottom.
-        self.close(HEAD, 1.0, pieces, rule);
+        // No piece is left: the right side's term runs to the bottom.
+        self.close_right(1.0, rule);
         self.area
     }
 
-    /// The common event along a chain: at height `y` only piece `old` ends and only piece
-    /// `new` starts, with the same winding step, and `new` goes where `old` was (the place
-    /// [`Self::place`] finds first). Then `new` takes the slot of `old`, the windings of all
-    /// gaps stay, and only the two gaps beside the slot end (their sides bend there) and get
-    /// new neighbours: what the general event does in that case, without its bookkeeping.
-    /// Returns false, changing nothing, when the event is not of that kind.
-    fn pass_vertex(
-        &mut self,
-        new: u32,
-        old: u32,
-        y: f64,
-        pieces: &[Segment],
-        rule: FillRule,
-    ) -> bool {
+    /// Piece `p` ends at height `y`: its term ends, and so does that of the piece right of it
+    /// (its left neighbour changes); the slot goes once the starts of this height are placed
+    /// (unless one of them takes it).
+    fn leave(&mut self, p: u32, y: f64, pieces: &[Segment]) {
+        let s = self.slot[p as usize];
+        self.touch(s, y, pieces);
+        self.touch(self.list.next(s), y, pieces);
+        self.slot[p as usize] = NIL;
+        self.steps -= pieces[p as usize].dir;
+        self.leaving.push((s, p));
+    }
+
+    /// Piece `p` starts at height `y`, after the piece placed before it at this height in
+    /// slot `last` (NIL if none): it comes in after the last piece left of it (one that
+    /// leaves here is at its end point), and the term of the piece after it ends (its left
+    /// neighbour changes). Returns its slot.
+    fn enter(&mut self, p: u32, last: u32, y: f64, pieces: &[Segment]) -> u32 {
+        // Where to look first: a piece mostly starts where another ends (the one before it
+        // in its chain); or next to the one that started before it (where two start
+        // together, or left to right); or first.
+        let last_left = if last == NIL {
+            NIL
+        } else {
+            self.list.prev(last)
+        };
+        let ending = self.leaving.last().map_or(NIL, |l| l.0);
+        let pred = self.place(p, [ending, last, last_left, HEAD], y, pieces);
+        self.steps += pieces[p as usize].dir;
+        let leaves = pred != HEAD && self.slot[self.list[pred].piece as usize] != pred;
+        let s = if leaves {
+            // Right after a piece that ends here: instead of coming in after it and seeing
+            // it go, take its slot (touched when that piece left).
+            pred
+        } else {
+            let gap = Gap {
+                since: y,
+                piece: p,
+                winding: 0,
+                touched: 0,
+                derived: 0,
+                factor: 0,
+            };
+            let s = self.list.insert_after(pred, gap);
+            self.touch(s, y, pieces);
+            self.touch(self.list.next(s), y, pieces);
+            s
+        };
+        self.list[s].piece = p;
+        self.slot[p as usize] = s;
+        s
+    }
+
+    /// The common event along a chain: at height `y` only the vertex `pair` of two pieces,
+    /// of which one, `old`, ends and the other, `new`, starts (so with the same winding
+    /// step). If `new` goes where `old` was (the place [`Self::place`] finds first), `new`
+    /// takes the slot of `old`, and every winding and factor stays: only the term of `old`
+    /// ends, and the two new pairs of neighbours are tested for crossings. What the general
+    /// event does in that case, without its bookkeeping. Returns false, changing nothing,
+    /// when the event is not of that kind.
+    fn pass_vertex(&mut self, pair: Vertex, y: f64, pieces: &[Segment]) -> bool {
+        let [a, b] = pair;
+        let (old, new) = match (pieces[a as usize].y0 == y, pieces[b as usize].y0 == y) {
+            (false, true) => (a, b),
+            (true, false) => (b, a),
+            _ => return false,
+        };
         let (p_new, p_old) = (&pieces[new as usize], &pieces[old as usize]);
         let s = self.slot[old as usize];
         let next = self.list.next(s);
-        let goes_here = p_new.dir == p_old.dir
-            && left_of(p_old, p_new, y)
-            && (next == NIL || !left_of(&pieces[self.list[next].piece as usize], p_new, y));
+        // `old` is left of `new` just below `y` (`left_of` holds: both are at the vertex at
+        // `y`, and `old` ends there), so `new` goes in its place unless the next piece is
+        // left of it too (it passes through the vertex, on the side `new` leaves to).
+        debug_assert!(p_new.dir == p_old.dir && left_of(p_old, p_new, y));
+        let goes_here = next == NIL || !left_of(&pieces[self.list[next].piece as usize], p_new, y);
         if !goes_here {
             return false;
         }
-        let prev = self.list.prev(s);
-        self.close(prev, y, pieces, rule);
-        self.close(s, y, pieces, rule);
+        self.close(s, y, pieces);
         self.list[s].piece = new;
         self.slot[old as usize] = NIL;
         self.slot[new as usize] = s;
+        let prev = self.list.prev(s);
         if prev != HEAD {
             self.queue_crossing(self.list[prev].piece, new, y, pieces);
         }
@@ -516,11 +630,14 @@ impl Sweep {
         self.list.locate(is_left)
     }
 
-    /// Touch the gap of slot `s` at height `y`: close it, and remember it for
-    /// [`Self::derive_windings`] and for the crossing test of new neighbours.
+    /// Touch slot `s` (nothing for NIL) at height `y`: end its piece's term, and remember the
+    /// slot for [`Self::settle`] and for the crossing test of new neighbours.
     #[inline]
-    fn touch(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
-        self.close(s, y, pieces, rule);
+    fn touch(&mut self, s: u32, y: f64, pieces: &[Segment]) {
+        if s == NIL {
+            return;
+        }
+        self.close(s, y, pieces);
         let gap = &mut self.list[s];
         if gap.touched != self.event {
             gap.touched = self.event;
@@ -528,87 +645,124 @@ impl Sweep {
         }
     }
 
-    /// Close the gap of slot `s` at height `y` and open it again there: add its area since it
-    /// opened if the rule holds for its winding.
+    /// End the term of the piece of slot `s` at height `y` and open it again there: add
+    /// `c · ∫ x dy` over the height since it opened (the midpoint rule, exact for the linear
+    /// `x`).
     #[inline]
-    fn close(&mut self, s: u32, y: f64, pieces: &[Segment], rule: FillRule) {
-        let gap = self.list[s];
-        let h = y - gap.since;
-        if h <= 0.0 {
-            return;
+    fn close(&mut self, s: u32, y: f64, pieces: &[Segment]) {
+        let gap = &mut self.list[s];
+        let (since, factor) = (gap.since, gap.factor);
+        gap.since = y;
+        let h = y - since;
+        if factor != 0 && h > 0.0 {
+            let x = pieces[gap.piece as usize].x_at(since + 0.5 * h);
+            self.area += factor as f64 * (h * x);
         }
-        if rule.inside(gap.winding) {
-            // A trapezoid: its width at mid-height times its height.
-            let m = gap.since + 0.5 * h;
-            let x_own = match gap.piece {
-                NIL => 0.0,
-                p => pieces[p as usize].x_at(m),
-            };
-            let x_next = match self.list.next(s) {
-                NIL => 1.0,
-                next => pieces[self.list[next].piece as usize].x_at(m),
-            };
-            self.area += h * (x_next - x_own);
-        }
-        self.list[s].since = y;
     }
 
-    /// Give every touched gap its winding below `y`, left to right: `w(gap of s) = w(gap left
-    /// of s) + dir(s)`, walking on past untouched gaps while their winding changes.
-    fn derive_windings(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
+    /// End the right side's term at `y` (an event height, or the bottom), adding its height
+    /// if the rule held there, and open it again with the winding there now.
+    fn close_right(&mut self, y: f64, rule: FillRule) {
+        let (inside, since) = self.right;
+        if inside {
+            self.area += y - since;
+        }
+        self.right = (rule.inside(self.list[HEAD].winding + self.steps), y);
+    }
+
+    /// After the events at height `y`: queue the crossings of new neighbours (every new pair
+    /// of neighbours has a touched slot in it), then give every touched gap its winding below
+    /// `y`, left to right: `w(gap of s) = w(gap left of s) + dir(s)`, walking on past
+    /// untouched gaps while their winding changes, and give every slot whose neighbouring
+    /// windings changed its factor again (ending its term first).
+    fn settle(&mut self, y: f64, pieces: &[Segment], rule: FillRule) {
         let event = self.event;
         // Touched slots that are neighbours form runs, each derived in one walk from the gap
         // left of it. Runs are walked left to right, so that each starts from a settled gap.
         self.by_x.clear();
-        for &s in &self.touched {
-            match self.list[s].piece {
-                _ if s == HEAD => self.by_x.push((-1.0, s)),
-                NIL => {} // gone
-                p => {
-                    if self.list[self.list.prev(s)].touched != event {
-                        self.by_x.push((pieces[p as usize].x_at(y), s));
-                    }
+        for i in 0..self.touched.len() {
+            let s = self.touched[i];
+            let piece = self.list[s].piece;
+            if s == HEAD {
+                self.by_x.push((-1.0, s));
+                continue;
+            }
+            if piece == NIL {
+                continue; // gone
+            }
+            let (prev, next) = (self.list.prev(s), self.list.next(s));
+            if self.list[prev].touched != event {
+                self.by_x.push((pieces[piece as usize].x_at(y), s));
+                if prev != HEAD {
+                    self.queue_crossing(self.list[prev].piece, piece, y, pieces);
                 }
+            }
+            if next != NIL {
+                self.queue_crossing(piece, self.list[next].piece, y, pieces);
             }
         }
         self.by_x.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         for i in 0..self.by_x.len() {
             let mut s = self.by_x[i].1;
+            // Whether the winding left of `s` changed (the head's, touched only by jumps,
+            // stepped before the walk).
+            let mut left_changed = false;
             while s != NIL {
                 let gap = self.list[s];
-                let w = match gap.piece {
-                    NIL => gap.winding,
+                let (w, inside_left) = match gap.piece {
+                    NIL => (gap.winding, false),
                     p => {
                         let left = self.list[self.list.prev(s)].winding;
-                        left + pieces[p as usize].dir
+                        (left + pieces[p as usize].dir, rule.inside(left))
                     }
                 };
                 let pending = gap.touched == event && gap.derived != event;
-                if !pending && gap.winding == w {
+                let changed = gap.winding != w || s == HEAD;
+                if !pending && !changed && !left_changed {
                     break;
                 }
-                // An untouched gap whose winding changes here ends here.
-                self.close(s, y, pieces, rule);
+                // Its factor may change here: its term ends here.
+                self.close(s, y, pieces);
+                let factor = match gap.piece {
+                    NIL => 0,
+                    _ => inside_left as i32 - rule.inside(w) as i32,
+                };
                 let gap = &mut self.list[s];
-                gap.winding = w;
-                gap.derived = event;
+                (gap.winding, gap.factor, gap.derived) = (w, factor, event);
+                if !pending && !changed {
+                    // Only the winding on its left changed: nothing right of it does.
+                    break;
+                }
+                left_changed = changed;
                 s = self.list.next(s);
             }
         }
     }
 
     /// Queue the crossing of neighbours `a` (left) and `b` (right) at height `y`, if they cross
-    /// before the first of them ends.
+    /// before the first of them ends: if `b` is left of `a` there. Where the first ends its
+    /// `x` is its own `x1` (what [`Segment::x_at`] gives there), so the test takes one `x_at`.
+    #[inline]
     fn queue_crossing(&mut self, a: u32, b: u32, y: f64, pieces: &[Segment]) {
         let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
-        let end = pa.y1.min(pb.y1);
-        if end <= y || pb.x_at(end) >= pa.x_at(end) {
-            return;
+        let (end, xa, xb) = if pa.y1 <= pb.y1 {
+            (pa.y1, pa.x1, pb.x_at(pa.y1))
+        } else {
+            (pb.y1, pa.x_at(pb.y1), pb.x1)
+        };
+        if end > y && xb < xa {
+            self.push_crossing(a, b, y, end, xb - xa, pieces);
         }
-        // `d = x_b − x_a` is linear in y: from `d_top` where both are active to `d_end < 0`.
+    }
+
+    /// Queue the crossing of `a` and `b`, whose `x` difference `d = x_b − x_a` is `d_end < 0`
+    /// at `end`, at the zero of `d` (linear in y) below `y`.
+    #[inline(never)]
+    fn push_crossing(&mut self, a: u32, b: u32, y: f64, end: f64, d_end: f64, pieces: &[Segment]) {
+        let (pa, pb) = (&pieces[a as usize], &pieces[b as usize]);
+        // From `d_top` where both are active to `d_end`.
         let top = pa.y0.max(pb.y0);
         let d_top = pb.x_at(top) - pa.x_at(top);
-        let d_end = pb.x_at(end) - pa.x_at(end);
         let at = if d_top > 0.0 {
             top + (end - top) * (d_top / (d_top - d_end))
         } else {
@@ -627,11 +781,7 @@ impl Sweep {
             self.crossings
                 .reserve_exact(super::charges::target(cap, len + 1) - len);
         }
-        self.crossings.push(Crossing {
-            y: at.clamp(y, end),
-            a,
-            b,
-        });
+        self.crossings.push(Crossing::new(at.clamp(y, end), a, b));
     }
 }
 

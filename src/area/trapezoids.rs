@@ -28,7 +28,7 @@
 //! ([`RenderWork`]), so a scene of many dense pixels does too.
 
 use crate::composite::{blend, mask_value, over};
-use crate::geometry::{x_at, FillRule};
+use crate::geometry::FillRule;
 use crate::scene::{BlendMode, MaskKind};
 use crate::{Error, Result};
 use glam::DVec2;
@@ -131,6 +131,27 @@ pub(crate) enum Op {
     Draw([f32; 4], Cover),
 }
 
+/// A non-horizontal piece as the sweep takes it: `x(y) = x0 + (y − y0) · slope` for `y` in
+/// `y0..y1`, clamped to the piece's x range `lo..hi`.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    y0: f64,
+    y1: f64,
+    x0: f64,
+    slope: f64,
+    lo: f64,
+    hi: f64,
+    item: u32,
+    wind: i32,
+}
+
+impl Edge {
+    #[inline]
+    fn x_at(&self, y: f64) -> f64 {
+        (self.x0 + (y - self.y0) * self.slope).clamp(self.lo, self.hi)
+    }
+}
+
 /// Scratch of the resolve, reused from pixel to pixel.
 #[derive(Debug, Default)]
 pub(crate) struct Resolver {
@@ -140,14 +161,41 @@ pub(crate) struct Resolver {
     /// Jumps `(y, item, Δ)` sorted by y.
     jumps: Vec<(f64, u32, i32)>,
     level: Vec<i32>,
-    shift: Vec<f64>,
     winding: Vec<i32>,
-    order: Vec<u32>,
-    open: Vec<u32>,
+    shift: Vec<f64>,
+    /// The non-horizontal pieces by their top.
+    edges: Vec<Edge>,
+    /// The edges spanning the current slab, by x at its middle (`x`, edge).
     active: Vec<(f64, u32)>,
+    /// The covering set along the pixel's left side in the current slab, and across it.
+    left: Vec<u64>,
     set: Vec<u64>,
     areas: SetAreas,
     stack: Vec<[f32; 4]>,
+}
+
+/// Sort `v` by `less`: by insertion for the few values of one pixel (in place, no call
+/// into the general sort; about one step per value when nearly sorted), else by the
+/// general sort.
+#[inline]
+fn sort_small<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
+    if v.len() > 32 {
+        v.sort_unstable_by(|a, b| match (less(a, b), less(b, a)) {
+            (true, _) => std::cmp::Ordering::Less,
+            (_, true) => std::cmp::Ordering::Greater,
+            _ => std::cmp::Ordering::Equal,
+        });
+        return;
+    }
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && less(&x, &v[j - 1]) {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
 }
 
 impl Resolver {
@@ -211,144 +259,158 @@ impl Resolver {
         check_work(slabs * n, pieces.len(), items.len(), at)?;
         self.work.charge(slabs * n)?;
         self.left_windings(items, jumps);
-        self.sweep(pieces, items);
+        self.sweep(items);
         Ok(())
     }
 
     /// The slab boundaries: 0, 1, every end point and every crossing of two pieces; and
-    /// the non-horizontal pieces by their top (`order`), which the sweep takes in turn.
-    /// With the pieces by top, the pieces that can cross piece `a` are those after it
-    /// whose top is above `a`'s bottom: the pair tests stop at the first that is not.
+    /// the non-horizontal pieces as edges by their top, which the sweep takes in turn.
+    /// With the edges by top, the edges that can cross edge `a` are those after it whose
+    /// top is above `a`'s bottom: the pair tests stop at the first that is not.
     fn cut(&mut self, pieces: &[Piece]) {
         self.ys.clear();
         self.ys.extend([0.0, 1.0]);
         self.ys
             .extend(pieces.iter().flat_map(|a| [a.top.y, a.bottom.y]));
-        self.order.clear();
-        self.order
-            .extend((0..pieces.len() as u32).filter(|&i| pieces[i as usize].wind != 0));
-        self.order.sort_unstable_by(|&a, &b| {
-            pieces[a as usize]
-                .top
-                .y
-                .total_cmp(&pieces[b as usize].top.y)
-        });
-        for (i, &ia) in self.order.iter().enumerate() {
-            let a = &pieces[ia as usize];
-            for &ib in &self.order[i + 1..] {
-                let b = &pieces[ib as usize];
-                if b.top.y >= a.bottom.y {
+        self.edges.clear();
+        self.edges
+            .extend(pieces.iter().filter(|p| p.wind != 0).map(|p| Edge {
+                y0: p.top.y,
+                y1: p.bottom.y,
+                x0: p.top.x,
+                slope: (p.bottom.x - p.top.x) / (p.bottom.y - p.top.y),
+                lo: p.top.x.min(p.bottom.x),
+                hi: p.top.x.max(p.bottom.x),
+                item: p.item,
+                wind: p.wind,
+            }));
+        sort_small(&mut self.edges, |a, b| a.y0 < b.y0);
+        for (i, a) in self.edges.iter().enumerate() {
+            for b in &self.edges[i + 1..] {
+                if b.y0 >= a.y1 {
                     break;
                 }
-                let (lo, hi) = (b.top.y, a.bottom.y.min(b.bottom.y));
-                let apart = a.top.x.max(a.bottom.x) < b.top.x.min(b.bottom.x)
-                    || b.top.x.max(b.bottom.x) < a.top.x.min(a.bottom.x);
-                if lo >= hi || apart {
+                let (lo, hi) = (b.y0, a.y1.min(b.y1));
+                if lo >= hi || a.hi < b.lo || b.hi < a.lo {
                     continue;
                 }
                 // x_a − x_b is linear in y over [lo, hi]: a sign change is one crossing
                 // (the same y whichever of the two is `a`: the differences only change sign).
-                let f0 = x_at(a.top, a.bottom, lo) - x_at(b.top, b.bottom, lo);
-                let f1 = x_at(a.top, a.bottom, hi) - x_at(b.top, b.bottom, hi);
+                let f0 = a.x_at(lo) - b.x_at(lo);
+                let f1 = a.x_at(hi) - b.x_at(hi);
                 if (f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0) {
                     self.ys.push(lo + (hi - lo) * (f0 / (f0 - f1)));
                 }
             }
         }
         self.ys.retain(|y| (0.0..=1.0).contains(y));
-        self.ys.sort_unstable_by(f64::total_cmp);
+        sort_small(&mut self.ys, |a, b| a < b);
         self.ys.dedup();
     }
 
-    /// `W_k` of every item (module docs): `level[k]` is then the winding along the left
-    /// side at the top slab, updated by the jumps as the sweep goes down.
+    /// `W_k` of every item: `level[k]` is then the winding along the left side at the top
+    /// slab, updated by the jumps as the sweep goes down. Item `k`'s mean winding along
+    /// the side is `c_k = Σ_slabs h · (W_k + J_k(slab))` (module docs); a jump `Δ` at `y`
+    /// counts in the slabs below `y`, of total height `1 − y` (every jump is at an end
+    /// point, so a slab boundary), so `W_k = c_k − Σ Δ (1 − y)` over its jumps, rounded
+    /// (the sum is exact up to f64 rounding).
     fn left_windings(&mut self, items: &[Partial], jumps: &[(f64, u32, i32)]) {
         self.jumps.clear();
         self.jumps.extend_from_slice(jumps);
-        self.jumps
-            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        // Σ h · J_k over the slabs.
-        self.level.clear();
-        self.level.resize(items.len(), 0);
+        sort_small(&mut self.jumps, |a, b| {
+            a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+        });
         self.shift.clear();
         self.shift.resize(items.len(), 0.0);
-        let mut next = 0;
-        for s in self.ys.windows(2) {
-            while next < self.jumps.len() && self.jumps[next].0 <= s[0] {
-                let (_, k, d) = self.jumps[next];
-                self.level[k as usize] += d;
-                next += 1;
-            }
-            let h = s[1] - s[0];
-            for (shift, &j) in self.shift.iter_mut().zip(&self.level) {
-                *shift += h * j as f64;
-            }
+        for &(y, k, d) in &self.jumps {
+            self.shift[k as usize] += d as f64 * (1.0 - y.clamp(0.0, 1.0));
         }
-        for (k, item) in items.iter().enumerate() {
-            self.level[k] = (item.carry - self.shift[k]).round() as i32;
-        }
+        self.level.clear();
+        self.level.extend(
+            items
+                .iter()
+                .zip(&self.shift)
+                .map(|(item, shift)| (item.carry - shift).round() as i32),
+        );
     }
 
-    /// Walk every slab left to right, summing the trapezoids' areas per covering set.
-    fn sweep(&mut self, pieces: &[Piece], items: &[Partial]) {
+    /// Walk every slab left to right, summing the trapezoids' areas per covering set. The
+    /// edges spanning a slab keep their order from the slab above but where two crossed at
+    /// its top, so sorting them by x anew takes about one step each; the covering set along
+    /// the left side changes only at jumps.
+    fn sweep(&mut self, items: &[Partial]) {
         let words = items.len().div_ceil(64).max(1);
         self.areas.clear(words);
-        // The non-horizontal pieces enter the sweep by their top (`order`, from `cut`).
-        self.open.clear();
+        self.active.clear();
+        self.left.clear();
+        self.left.resize(words, 0);
+        self.set.clear();
+        self.set.resize(words, 0);
+        self.winding.clear();
+        self.winding.extend_from_slice(&self.level);
         let (mut next, mut entering) = (0, 0);
         for s in 0..self.ys.len().saturating_sub(1) {
             let (y0, y1) = (self.ys[s], self.ys[s + 1]);
+            let mut changed = s == 0;
             while next < self.jumps.len() && self.jumps[next].0 <= y0 {
                 let (_, k, d) = self.jumps[next];
                 self.level[k as usize] += d;
                 next += 1;
+                changed = true;
             }
-            // The pieces spanning the slab (every end point is a slab boundary), by x at
-            // its middle.
-            while entering < self.order.len() && pieces[self.order[entering] as usize].top.y <= y0 {
-                self.open.push(self.order[entering]);
-                entering += 1;
-            }
-            self.open.retain(|&i| pieces[i as usize].bottom.y >= y1);
-            let (h, mid) = (y1 - y0, 0.5 * (y0 + y1));
-            self.active.clear();
-            for &i in &self.open {
-                let p = &pieces[i as usize];
-                self.active
-                    .push((x_at(p.top, p.bottom, mid).clamp(0.0, 1.0), i));
-            }
-            self.active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            self.winding.clear();
-            self.winding.extend_from_slice(&self.level);
-            self.set.clear();
-            self.set.resize(words, 0);
-            for (k, item) in items.iter().enumerate() {
-                if item.rule.inside(self.winding[k]) {
-                    self.set[k / 64] |= 1 << (k % 64);
+            if changed {
+                self.left.fill(0);
+                for (k, item) in items.iter().enumerate() {
+                    if item.rule.inside(self.level[k]) {
+                        self.left[k / 64] |= 1 << (k % 64);
+                    }
                 }
             }
+            // The edges spanning the slab (every end point is a slab boundary), by x at
+            // its middle.
+            let edges = &self.edges;
+            let mut kept = 0;
+            for a in 0..self.active.len() {
+                let e = self.active[a];
+                if edges[e.1 as usize].y1 >= y1 {
+                    self.active[kept] = e;
+                    kept += 1;
+                }
+            }
+            self.active.truncate(kept);
+            while entering < edges.len() && edges[entering].y0 <= y0 {
+                self.active.push((0.0, entering as u32));
+                entering += 1;
+            }
+            let (h, mid) = (y1 - y0, 0.5 * (y0 + y1));
+            for a in self.active.iter_mut() {
+                a.0 = edges[a.1 as usize].x_at(mid).clamp(0.0, 1.0);
+            }
+            sort_small(&mut self.active, |a, b| a.0 < b.0);
+            // Left to right: the trapezoid up to each edge is covered by `set`; passing
+            // the edge adds its winding to its item.
+            self.set.copy_from_slice(&self.left);
+            self.winding.copy_from_slice(&self.level);
             let mut x = 0.0;
-            for a in 0..=self.active.len() {
-                let (xa, piece) = match self.active.get(a) {
-                    Some(&(xa, i)) => (xa, Some(&pieces[i as usize])),
-                    None => (1.0, None),
-                };
-                // The trapezoid x..xa at the middle, covered by `set`.
+            for &(xa, i) in &self.active {
                 let area = h * (xa - x);
                 if area > 0.0 {
                     self.areas.add(&self.set, area);
                 }
                 x = xa;
-                if let Some(p) = piece {
-                    let k = p.item as usize;
-                    self.winding[k] += p.wind;
-                    let bit = 1u64 << (k % 64);
-                    if items[k].rule.inside(self.winding[k]) {
-                        self.set[k / 64] |= bit;
-                    } else {
-                        self.set[k / 64] &= !bit;
-                    }
+                let e = &edges[i as usize];
+                let k = e.item as usize;
+                self.winding[k] += e.wind;
+                let bit = 1u64 << (k % 64);
+                if items[k].rule.inside(self.winding[k]) {
+                    self.set[k / 64] |= bit;
+                } else {
+                    self.set[k / 64] &= !bit;
                 }
+            }
+            let area = h * (1.0 - x);
+            if area > 0.0 {
+                self.areas.add(&self.set, area);
             }
         }
     }
@@ -435,9 +497,32 @@ impl SetAreas {
     }
 
     /// Add `area` to the set `set`.
+    #[inline]
     fn add(&mut self, set: &[u64], area: f64) {
+        if self.words == 1 {
+            // One word (at most 64 items): the keys are the sets. The set met last first:
+            // neighbouring trapezoids often share it.
+            let key = set[0];
+            if self.keys.get(self.last) == Some(&key) {
+                self.areas[self.last] += area;
+                return;
+            }
+            if self.areas.len() <= LINEAR_SETS {
+                if let Some(i) = self.keys.iter().position(|&k| k == key) {
+                    self.areas[i] += area;
+                    self.last = i;
+                    return;
+                }
+                self.insert(set, area);
+                return;
+            }
+        }
+        self.add_words(set, area);
+    }
+
+    /// [`SetAreas::add`] for sets of any number of words.
+    fn add_words(&mut self, set: &[u64], area: f64) {
         let n = self.areas.len();
-        // The set met last first: neighbouring trapezoids often share it.
         let same = |a: &[u64]| a.iter().zip(set).all(|(x, y)| x == y);
         let found = if self.last < n && same(self.key(self.last)) {
             Some(self.last)
@@ -446,11 +531,18 @@ impl SetAreas {
         } else {
             self.index.get(set).copied()
         };
-        if let Some(i) = found {
-            self.areas[i] += area;
-            self.last = i;
-            return;
+        match found {
+            Some(i) => {
+                self.areas[i] += area;
+                self.last = i;
+            }
+            None => self.insert(set, area),
         }
+    }
+
+    /// A set not met before.
+    fn insert(&mut self, set: &[u64], area: f64) {
+        let n = self.areas.len();
         self.keys.extend_from_slice(set);
         self.areas.push(area);
         self.last = n;

@@ -1,13 +1,19 @@
-//! The walk of the exact pixel cut: every segment of an item, row by row through some
-//! rows, clipped to a sorted set of chosen pixels (the *resolved* pixels). Per resolved
-//! pixel and item it yields the pieces (local coordinates, top to bottom, with the
+//! The walk of the exact pixel cut: every segment of an item, row by row, clipped to the
+//! item's *targets*, some of a sorted set of chosen pixels (the *resolved* pixels). Per
+//! target it yields the item's pieces there (local coordinates, top to bottom, with the
 //! winding), the jumps of the winding along the pixel's left side, and the carry: the sum
-//! of the covers of the item's pieces left of the pixel in its row, which is the mean
-//! winding along that side. A segment lying on a pixel side belongs to the pixel on its
-//! left, so its cover is carried into the pixel on its right.
+//! of the covers of the item's segment parts left of the pixel in its row, which is the
+//! mean winding along that side. A segment lying on a pixel side belongs to the pixel on
+//! its left, so its cover is carried into the pixel on its right.
 //!
-//! Cost: one step per row a segment crosses, plus a binary search in the row's resolved
-//! pixels for rows that have some.
+//! Carries are summed without a search per target: a part wholly left of the row's target
+//! `t` (and so of every later target of the row) adds its cover `±(y_b − y_a)` once, to
+//! `t`'s entry of a difference array, and the carries are its prefix sums along the row.
+//!
+//! Cost: one step per row a segment crosses in rows with targets (none for a segment right
+//! of every target of the band), each a search among the row's targets (linear up to
+//! [`LINEAR_TARGETS`], then binary); the segment is clipped only in rows where a target's
+//! column meets its x range; plus one step per piece and per target.
 
 use super::room;
 use super::trapezoids::Piece;
@@ -21,9 +27,21 @@ use std::sync::Arc;
 /// No entry.
 pub(crate) const NONE: u32 = u32::MAX;
 
-/// `v` rounded towards −∞ as a pixel index, saturated.
+/// A row's targets up to this many are searched linearly, more by bisection.
+const LINEAR_TARGETS: u32 = 16;
+
+/// `⌊v⌋` as a pixel index, saturated, without a call to `floor`.
+#[inline]
 fn floor_i(v: f64) -> i64 {
-    v.floor() as i64
+    let t = v as i64;
+    t - ((t as f64) > v) as i64
+}
+
+/// `⌈v⌉` as a pixel index, saturated.
+#[inline]
+fn ceil_i(v: f64) -> i64 {
+    let t = v as i64;
+    t + ((t as f64) < v) as i64
 }
 
 /// A partial item of a resolved pixel: the pixel (its index among the resolved pixels),
@@ -46,21 +64,30 @@ pub(crate) struct PixelWalk {
     /// row (from `rows.start`) the range of them.
     pub resolved: Vec<u32>,
     pub row_start: Vec<u32>,
-    /// Per resolved pixel: the current item's pair, or NONE.
-    pair_of: Vec<u32>,
     pub pairs: Vec<Pair>,
-    item_pairs: Vec<u32>,
-    /// The current item's full covers `(first resolved pixel they reach, cover)`.
-    events: Vec<(u32, f64)>,
     /// Pieces and jumps `(y, Δ)`, each with its pair.
     pub pieces: Vec<(u32, Piece)>,
     pub jumps: Vec<(u32, (f64, i32))>,
+    /// The current item's targets: per band row the first of them (`target_row`), their
+    /// columns, and the covers carried into each and every later target of its row.
+    target_row: Vec<u32>,
+    cols: Vec<u32>,
+    carried: Vec<f64>,
 }
 
 impl Drop for PixelWalk {
     fn drop(&mut self) {
         self.budget.release(self.charged);
     }
+}
+
+/// One segment part inside a band row, top to bottom, as the walk clips it.
+struct Part {
+    ta: DVec2,
+    tb: DVec2,
+    dir: i32,
+    /// The canvas row.
+    r: f64,
 }
 
 impl PixelWalk {
@@ -71,12 +98,12 @@ impl PixelWalk {
             charged: 0,
             resolved: Vec::new(),
             row_start: Vec::new(),
-            pair_of: Vec::new(),
             pairs: Vec::new(),
-            item_pairs: Vec::new(),
-            events: Vec::new(),
             pieces: Vec::new(),
             jumps: Vec::new(),
+            target_row: Vec::new(),
+            cols: Vec::new(),
+            carried: Vec::new(),
         }
     }
 
@@ -102,10 +129,6 @@ impl PixelWalk {
         for r in 0..rows {
             self.row_start[r + 1] += self.row_start[r];
         }
-        let m = self.resolved.len();
-        room(&mut self.pair_of, m, &self.budget, &mut self.charged)?;
-        self.pair_of.clear();
-        self.pair_of.resize(m, NONE);
         self.pairs.clear();
         self.pieces.clear();
         self.jumps.clear();
@@ -127,28 +150,23 @@ impl PixelWalk {
         a + first as u32..a + end as u32
     }
 
-    /// The pair of resolved pixel `j` and the current item, made on first use.
-    fn pair(&mut self, j: u32, step: u32, rule: FillRule) -> Result<u32> {
-        if self.pair_of[j as usize] == NONE {
-            room(&mut self.pairs, 1, &self.budget, &mut self.charged)?;
-            room(&mut self.item_pairs, 1, &self.budget, &mut self.charged)?;
-            self.pair_of[j as usize] = self.pairs.len() as u32;
-            self.item_pairs.push(self.pairs.len() as u32);
-            self.pairs.push(Pair {
-                pixel: j,
-                step,
-                rule,
-                carry: 0.0,
-            });
-        }
-        Ok(self.pair_of[j as usize])
+    /// A new pair of resolved pixel `j` and the item tagged `step`, filled by `rule`; its
+    /// index.
+    pub fn add_pair(&mut self, j: u32, step: u32, rule: FillRule) -> Result<u32> {
+        room(&mut self.pairs, 1, &self.budget, &mut self.charged)?;
+        self.pairs.push(Pair {
+            pixel: j,
+            step,
+            rule,
+            carry: 0.0,
+        });
+        Ok(self.pairs.len() as u32 - 1)
     }
 
-    /// Walk `lines`, the segments of one item filled by `rule`, through the rows `rows`
-    /// (those the resolved pixels were indexed for) but the first 64 of them whose bit in
-    /// `rows_walked` is clear: its pieces in resolved pixels, tagged `step`, its jumps on
-    /// their left sides and its carries into them. A row left out gets no pairs for the
-    /// item, so its carries there matter to no pixel.
+    /// Walk `lines`, the segments of one item filled by `rule`, with every resolved pixel
+    /// of the rows `rows` (those the resolved pixels were indexed for) as a target, but in
+    /// the first 64 rows those whose bit in `rows_walked` is clear: a pair for each, tagged
+    /// `step`, with its pieces, jumps and carry.
     pub fn walk_item(
         &mut self,
         lines: &[Line],
@@ -158,12 +176,45 @@ impl PixelWalk {
         rows: &Range<u32>,
         rows_walked: u64,
     ) -> Result<()> {
-        self.item_pairs.clear();
-        self.events.clear();
+        let first = self.pairs.len() as u32;
+        for ry in 0..rows.len() {
+            let skipped = rows_walked
+                .checked_shr(ry as u32)
+                .is_some_and(|m| m & 1 == 0);
+            if skipped {
+                continue;
+            }
+            for j in self.row_start[ry]..self.row_start[ry + 1] {
+                self.add_pair(j, step, rule)?;
+            }
+        }
+        let targets = first..self.pairs.len() as u32;
+        self.walk_pairs(lines, w, rows, targets)
+    }
+
+    /// Walk `lines`, the segments of the one item of the pairs `targets` (their pixels
+    /// increasing), through the rows `rows` (those the resolved pixels were indexed for):
+    /// its pieces and jumps in those pixels, and the carries into them added to the pairs.
+    pub fn walk_pairs(
+        &mut self,
+        lines: &[Line],
+        w: u32,
+        rows: &Range<u32>,
+        targets: Range<u32>,
+    ) -> Result<()> {
+        if targets.is_empty() {
+            return Ok(());
+        }
+        self.index_targets(w, rows.len(), targets.clone())?;
+        // Every segment right of this column lies right of every target.
+        let right = self.cols.iter().max().map_or(0.0, |&c| c as f64 + 1.0);
         for l in lines {
             let (p0, p1) = (l.p0, l.p1);
+            if p0.x.min(p1.x) > right {
+                continue;
+            }
             if p0.y == p1.y {
-                self.horizontal(p0, p1, step, rule, w, rows)?;
+                self.horizontal(p0, p1, rows, targets.start)?;
                 continue;
             }
             let (a, b, dir) = if p0.y < p1.y {
@@ -172,192 +223,213 @@ impl PixelWalk {
                 (p1, p0, -1)
             };
             let r0 = floor_i(a.y).max(rows.start as i64);
-            let r1 = (b.y.ceil() as i64).min(rows.end as i64);
+            let r1 = ceil_i(b.y).min(rows.end as i64);
+            // The columns the segment can have pieces in (one more on the left, where a
+            // vertical segment on a pixel side belongs).
+            let (c0, c1) = (ceil_i(a.x.min(b.x)) - 1, ceil_i(a.x.max(b.x)));
             for r in r0..r1 {
                 let ry = (r - rows.start as i64) as u32;
-                let skipped = rows_walked.checked_shr(ry).is_some_and(|m| m & 1 == 0);
-                if skipped || self.row_start[ry as usize] == self.row_start[ry as usize + 1] {
+                let (t0, t1) = self.row_targets(ry);
+                if t0 == t1 {
                     continue;
                 }
                 let (ya, yb) = (a.y.max(r as f64), b.y.min(r as f64 + 1.0));
                 if ya >= yb {
                     continue;
                 }
+                let t = self.first_at(t0, t1, c0);
+                if t == t1 || self.cols[t as usize] as i64 >= c1 {
+                    // No target meets the segment: those from `t` on lie right of it and
+                    // take its whole cover.
+                    if t < t1 {
+                        self.carried[t as usize] += dir as f64 * (yb - ya);
+                    }
+                    continue;
+                }
                 let at = |y: f64, end: DVec2| match y == end.y {
                     true => end,
                     false => DVec2::new(x_at(a, b, y), y),
                 };
-                let (ta, tb) = (at(ya, a), at(yb, b));
-                self.portion(ta, tb, dir, ry, r as f64, step, rule, w)?;
+                let part = Part {
+                    ta: at(ya, a),
+                    tb: at(yb, b),
+                    dir,
+                    r: r as f64,
+                };
+                self.portion(&part, t..t1, targets.start)?;
             }
         }
-        self.finish_carries(w);
-        for &p in &self.item_pairs {
-            self.pair_of[self.pairs[p as usize].pixel as usize] = NONE;
+        // The carries: prefix sums of the covers along each row's targets.
+        for ry in 0..rows.len() as u32 {
+            let (t0, t1) = self.row_targets(ry);
+            let mut sum = 0.0;
+            for t in t0..t1 {
+                sum += self.carried[t as usize];
+                self.pairs[(targets.start + t) as usize].carry += sum;
+            }
         }
         Ok(())
     }
 
-    /// One segment's part `ta → tb` (top to bottom, winding `dir`) inside band row `ry`
-    /// (canvas row `r`).
-    #[allow(clippy::too_many_arguments)]
-    fn portion(
-        &mut self,
-        ta: DVec2,
-        tb: DVec2,
-        dir: i32,
-        ry: u32,
-        r: f64,
-        step: u32,
-        rule: FillRule,
-        w: u32,
-    ) -> Result<()> {
+    /// Set up the targets of the pairs `targets` for a walk through `rows` rows of width `w`.
+    fn index_targets(&mut self, w: u32, rows: usize, targets: Range<u32>) -> Result<()> {
+        let (budget, charged) = (&*self.budget, &mut self.charged);
+        let n = targets.len();
+        self.target_row.clear();
+        room(&mut self.target_row, rows + 1, budget, charged)?;
+        self.target_row.resize(rows + 1, 0);
+        self.cols.clear();
+        room(&mut self.cols, n, budget, charged)?;
+        self.carried.clear();
+        room(&mut self.carried, n, budget, charged)?;
+        self.carried.resize(n, 0.0);
+        debug_assert!(
+            self.pairs[targets.start as usize..targets.end as usize]
+                .windows(2)
+                .all(|p| p[0].pixel < p[1].pixel),
+            "the targets' pixels increase"
+        );
+        for p in targets {
+            let px = self.resolved[self.pairs[p as usize].pixel as usize];
+            let ry = px / w;
+            self.target_row[ry as usize + 1] += 1;
+            self.cols.push(px - ry * w);
+        }
+        for r in 0..rows {
+            self.target_row[r + 1] += self.target_row[r];
+        }
+        Ok(())
+    }
+
+    /// The current item's targets in band row `ry`.
+    #[inline]
+    fn row_targets(&self, ry: u32) -> (u32, u32) {
+        (
+            self.target_row[ry as usize],
+            self.target_row[ry as usize + 1],
+        )
+    }
+
+    /// The first of the targets `t0..t1` (one row's) whose column is at least `col`.
+    #[inline]
+    fn first_at(&self, t0: u32, t1: u32, col: i64) -> u32 {
+        let cols = &self.cols[t0 as usize..t1 as usize];
+        let k = if t1 - t0 <= LINEAR_TARGETS {
+            cols.iter()
+                .position(|&c| c as i64 >= col)
+                .unwrap_or(cols.len())
+        } else {
+            cols.partition_point(|&c| (c as i64) < col)
+        };
+        t0 + k as u32
+    }
+
+    /// Record piece `piece` (local to its pixel) of target `t` (pair `base + t`).
+    #[inline]
+    fn piece(&mut self, base: u32, t: u32, piece: Piece) -> Result<()> {
+        room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
+        self.pieces.push((base + t, piece));
+        Ok(())
+    }
+
+    /// One segment's part inside a band row against that row's targets `ts` (pairs from
+    /// `base`).
+    fn portion(&mut self, part: &Part, ts: Range<u32>, base: u32) -> Result<()> {
+        let Part { ta, tb, dir, r } = *part;
         let cover = dir as f64 * (tb.y - ta.y);
         let (xmin, xmax) = (ta.x.min(tb.x), ta.x.max(tb.x));
-        let row_end = self.row_start[ry as usize + 1];
-        if xmin == xmax {
-            // Vertical: in the pixel left of it when it lies on a pixel side.
-            let col = xmin.ceil() as i64 - 1;
-            let full = self.in_row(ry, col + 1, i64::MAX, w).start;
-            if full < row_end {
-                room(&mut self.events, 1, &self.budget, &mut self.charged)?;
-                self.events.push((full, cover));
+        let piece = |top: DVec2, bottom: DVec2, col: f64| {
+            let origin = DVec2::new(col, r);
+            Piece {
+                top: top - origin,
+                bottom: bottom - origin,
+                wind: dir,
+                item: 0,
             }
-            for j in self.in_row(ry, col, col + 1, w) {
-                let origin = DVec2::new(col as f64, r);
-                let piece = Piece {
-                    top: ta - origin,
-                    bottom: tb - origin,
-                    wind: dir,
-                    item: 0,
-                };
-                let p = self.pair(j, step, rule)?;
-                room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
-                self.pieces.push((p, piece));
+        };
+        if xmin == xmax {
+            // Vertical: in the pixel left of it when it lies on a pixel side; the pixels
+            // right of that one take the whole cover.
+            let col = ceil_i(xmin) - 1;
+            let mut t = self.first_at(ts.start, ts.end, col);
+            if t < ts.end && self.cols[t as usize] as i64 == col {
+                self.piece(base, t, piece(ta, tb, col as f64))?;
+                t += 1;
+            }
+            if t < ts.end {
+                self.carried[t as usize] += cover;
             }
             return Ok(());
         }
-        let touched = self.in_row(ry, floor_i(xmin), xmax.ceil() as i64, w);
-        // The pixels from x = ⌈xmax⌉ on take the whole cover.
-        if touched.end < row_end {
-            room(&mut self.events, 1, &self.budget, &mut self.charged)?;
-            self.events.push((touched.end, cover));
-        }
+        let (lo_col, hi_col) = (floor_i(xmin), ceil_i(xmax));
         // The end at xmin, and where the part crosses x = X.
         let left_end = if ta.x < tb.x { ta } else { tb };
+        let right_end = if ta.x < tb.x { tb } else { ta };
         let at_x = |x: f64| DVec2::new(x, y_at(ta, tb, x));
         // Going down past a piece's end on its pixel's left side, the winding along that
         // side changes by −sign(dx) of the segment.
         let jump = -(dir * (tb.x - ta.x).signum() as i32);
-        for j in touched {
-            let col = (self.resolved[j as usize] - ry * w) as f64;
+        let mut t = self.first_at(ts.start, ts.end, lo_col);
+        while t < ts.end && (self.cols[t as usize] as i64) < hi_col {
+            let col = self.cols[t as usize] as f64;
             let (lo, hi) = (xmin.max(col), xmax.min(col + 1.0));
-            if hi <= lo {
-                continue;
-            }
-            let pl = if lo == xmin { left_end } else { at_x(lo) };
-            let ph = if hi == xmax {
-                if ta.x < tb.x {
-                    tb
-                } else {
-                    ta
+            if hi > lo {
+                let pl = if lo == xmin { left_end } else { at_x(lo) };
+                let ph = if hi == xmax { right_end } else { at_x(hi) };
+                let (top, bottom) = if pl.y <= ph.y { (pl, ph) } else { (ph, pl) };
+                self.piece(base, t, piece(top, bottom, col))?;
+                let p = (base + t) as usize;
+                if col > xmin {
+                    // The part left of the pixel: its cover is carried in.
+                    self.pairs[p].carry += dir as f64 * (pl.y - left_end.y).abs();
                 }
-            } else {
-                at_x(hi)
-            };
-            let origin = DVec2::new(col, r);
-            let (top, bottom) = if pl.y <= ph.y { (pl, ph) } else { (ph, pl) };
-            let p = self.pair(j, step, rule)?;
-            room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
-            self.pieces.push((
-                p,
-                Piece {
-                    top: top - origin,
-                    bottom: bottom - origin,
-                    wind: dir,
-                    item: 0,
-                },
-            ));
-            if col > xmin {
-                // The part left of the pixel: its cover is carried in.
-                self.pairs[p as usize].carry += dir as f64 * (pl.y - left_end.y).abs();
+                if col >= xmin {
+                    // The piece leaves through the pixel's left side.
+                    room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
+                    self.jumps.push((base + t, (pl.y - r, jump)));
+                }
             }
-            if col >= xmin {
-                // The piece leaves through the pixel's left side.
-                room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
-                self.jumps.push((p, (pl.y - r, jump)));
-            }
+            t += 1;
+        }
+        // The targets from x = ⌈xmax⌉ on take the whole cover.
+        if t < ts.end {
+            self.carried[t as usize] += cover;
         }
         Ok(())
     }
 
     /// A horizontal segment: no cover, but it bounds slabs and, where it leaves a pixel's
     /// left side, changes the winding along that side.
-    fn horizontal(
-        &mut self,
-        p0: DVec2,
-        p1: DVec2,
-        step: u32,
-        rule: FillRule,
-        w: u32,
-        rows: &Range<u32>,
-    ) -> Result<()> {
+    fn horizontal(&mut self, p0: DVec2, p1: DVec2, rows: &Range<u32>, base: u32) -> Result<()> {
         let r = floor_i(p0.y);
         if r < rows.start as i64 || r >= rows.end as i64 {
             return Ok(());
         }
         let ry = (r - rows.start as i64) as u32;
+        let (t0, t1) = self.row_targets(ry);
         let (xmin, xmax) = (p0.x.min(p1.x), p0.x.max(p1.x));
         let jump = -((p1.x - p0.x).signum() as i32);
-        for j in self.in_row(ry, floor_i(xmin), xmax.ceil() as i64, w) {
-            let col = (self.resolved[j as usize] - ry * w) as f64;
+        let hi_col = ceil_i(xmax);
+        let mut t = self.first_at(t0, t1, floor_i(xmin));
+        while t < t1 && (self.cols[t as usize] as i64) < hi_col {
+            let col = self.cols[t as usize] as f64;
             let (lo, hi) = (xmin.max(col), xmax.min(col + 1.0));
-            if hi <= lo {
-                continue;
-            }
-            let y = p0.y - r as f64;
-            let p = self.pair(j, step, rule)?;
-            room(&mut self.pieces, 1, &self.budget, &mut self.charged)?;
-            self.pieces.push((
-                p,
-                Piece {
+            if hi > lo {
+                let y = p0.y - r as f64;
+                let piece = Piece {
                     top: DVec2::new(lo - col, y),
                     bottom: DVec2::new(hi - col, y),
                     wind: 0,
                     item: 0,
-                },
-            ));
-            if lo == col {
-                room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
-                self.jumps.push((p, (y, jump)));
-            }
-        }
-        Ok(())
-    }
-
-    /// Add the current item's full covers to its pairs: the covers reaching resolved pixel
-    /// `j` are the events of `j`'s row at or before `j`.
-    fn finish_carries(&mut self, w: u32) {
-        self.events.sort_unstable_by_key(|e| e.0);
-        let pairs = &mut self.pairs;
-        self.item_pairs
-            .sort_unstable_by_key(|&p| pairs[p as usize].pixel);
-        let (mut e, mut sum, mut row) = (0, 0.0, NONE);
-        for &p in &self.item_pairs {
-            let j = pairs[p as usize].pixel;
-            let r = self.resolved[j as usize] / w;
-            if r != row {
-                (row, sum) = (r, 0.0);
-                let start = self.row_start[r as usize];
-                while e < self.events.len() && self.events[e].0 < start {
-                    e += 1;
+                };
+                self.piece(base, t, piece)?;
+                if lo == col {
+                    room(&mut self.jumps, 1, &self.budget, &mut self.charged)?;
+                    self.jumps.push((base + t, (y, jump)));
                 }
             }
-            while e < self.events.len() && self.events[e].0 <= j {
-                sum += self.events[e].1;
-                e += 1;
-            }
-            pairs[p as usize].carry += sum;
+            t += 1;
         }
+        Ok(())
     }
 }

@@ -184,10 +184,19 @@ impl Layers {
 /// constant coverage.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
-    pixel: u32,
     step: u32,
     kind: u32,
     value: f32,
+}
+
+/// An item drawn in the band: its step, the end of its cells and spans in the band's, and
+/// whether it hides what is below it where it covers a pixel wholly.
+#[derive(Clone, Copy, Debug)]
+struct Drawn {
+    step: u32,
+    cells_end: u32,
+    spans_end: u32,
+    hides: bool,
 }
 
 /// A worker's state for one band at a time, its growth charged to the budget.
@@ -196,21 +205,32 @@ struct Band {
     charged: u64,
     engine: ExactEngine,
     coverage: Coverage,
-    /// Every item's cells and spans in the band, with its step.
+    /// Every item's cells and spans in the band, with its step, and the items in paint
+    /// order.
     cells: Vec<(u32, Cell)>,
     spans: Vec<(u32, Span)>,
+    drawn: Vec<Drawn>,
     /// Per pixel of the band: items with a coverage strictly inside (0, 1), up to 2.
     partial: Vec<u8>,
     /// Per pixel: its index among the resolved pixels, or NONE.
     resolved_of: Vec<u32>,
     /// The resolved pixels (band index) with the pieces of the items in them.
     walk: PixelWalk,
+    /// Per resolved pixel: the step of the last item that hides what is below it there
+    /// (0 for none).
+    floor: Vec<u32>,
+    /// One item's cells in resolved pixels `(pixel, coverage)`.
+    item_cells: Vec<(u32, f32)>,
+    /// The entries, tagged with their resolved pixel, then grouped by it: pixel `j`'s are
+    /// `by_pixel[entry_at[j]..entry_at[j + 1]]`, in paint order.
+    entries: Vec<(u32, Entry)>,
+    by_pixel: Vec<Entry>,
+    entry_at: Vec<u32>,
     /// The pieces and jumps grouped by pair: pair `p`'s are `piece_at[p]..piece_at[p + 1]`
     /// of `by_pair.0`, and likewise.
     by_pair: (Vec<Piece>, Vec<(f64, i32)>),
     piece_at: Vec<u32>,
     jump_at: Vec<u32>,
-    entries: Vec<Entry>,
     /// Scratch of clipped items.
     clip: ClipScratch,
     /// One pixel's resolve.
@@ -245,13 +265,18 @@ impl Band {
             coverage: Coverage::default(),
             cells: Vec::new(),
             spans: Vec::new(),
+            drawn: Vec::new(),
             partial: Vec::new(),
             resolved_of: Vec::new(),
             walk: PixelWalk::new(budget.clone()),
+            floor: Vec::new(),
+            item_cells: Vec::new(),
+            entries: Vec::new(),
+            by_pixel: Vec::new(),
+            entry_at: Vec::new(),
             by_pair: (Vec::new(), Vec::new()),
             piece_at: Vec::new(),
             jump_at: Vec::new(),
-            entries: Vec::new(),
             clip: ClipScratch::new(budget.clone()),
             resolver: Resolver::new(work),
             local_pieces: Vec::new(),
@@ -285,6 +310,7 @@ impl Band {
         }
         self.cells.clear();
         self.spans.clear();
+        self.drawn.clear();
         self.walk.resolved.clear();
         let budget = self.budget.clone();
         let mut comp = Compositor::new(base, w, rows.clone(), space, &budget);
@@ -353,35 +379,9 @@ impl Band {
             return Ok(());
         }
         self.index_resolved(w, rows.len())?;
-        // Only items with a cell in a resolved pixel have pieces there (an item without
-        // one has a constant coverage in it, the exact engine's span or nothing), and only
-        // in the rows of those cells; their cells are in paint order.
-        let mut k = 0;
-        while k < self.cells.len() {
-            let s = self.cells[k].0;
-            let mut rows_walked = 0u64;
-            while let Some(&(_, c)) = self.cells.get(k).filter(|e| e.0 == s) {
-                if self.resolved_of[((c.y - rows.start) * w + c.x) as usize] != NONE {
-                    rows_walked |= 1 << (c.y - rows.start);
-                }
-                k += 1;
-            }
-            if rows_walked == 0 {
-                continue;
-            }
-            if let Step::Draw(i) = prepared.steps[s as usize] {
-                let item = &prepared.items[i];
-                if item.clip.is_some() {
-                    // Composited by its exact coverage of shape ∩ clip, as alpha.
-                    continue;
-                }
-                let lines = band_lines(item, rows.start / BAND_ROWS);
-                self.walk
-                    .walk_item(lines, item.rule, s, w, &rows, rows_walked)?;
-            }
-        }
-        self.gather_entries(w, rows.start)?;
-        let result = self.resolve_all(prepared, layers, w, rows.start, base, space);
+        let result = self
+            .gather(prepared, w, &rows)
+            .and_then(|()| self.resolve_all(prepared, layers, w, rows.start, base, space));
         for &p in &self.walk.resolved {
             self.resolved_of[p as usize] = NONE;
         }
@@ -395,6 +395,7 @@ impl Band {
         let (budget, charged) = (&*self.budget, &mut self.charged);
         room(&mut self.cells, self.coverage.cells.len(), budget, charged)?;
         room(&mut self.spans, self.coverage.spans.len(), budget, charged)?;
+        room(&mut self.drawn, 1, budget, charged)?;
         let (partial, walk) = (&mut self.partial, &mut self.walk);
         let mut count = |i: usize| -> Result<()> {
             partial[i] = partial[i].saturating_add(1);
@@ -428,59 +429,123 @@ impl Band {
                 self.partial[row + sp.x0 as usize..row + sp.x1 as usize].fill(0);
             }
         }
+        self.drawn.push(Drawn {
+            step: s,
+            cells_end: self.cells.len() as u32,
+            spans_end: self.spans.len() as u32,
+            hides,
+        });
         Ok(())
     }
 
-    /// Number the resolved pixels and find each row's range of them.
+    /// Number the resolved pixels, find each row's range of them and, per resolved pixel,
+    /// the last item that hides what is below it there ([`Band::keep`]): what is drawn
+    /// before it does not show in the pixel, so it is left out of the pixel's display list.
     fn index_resolved(&mut self, w: u32, rows: usize) -> Result<()> {
         for (j, &p) in self.walk.resolved.iter().enumerate() {
             self.resolved_of[p as usize] = j as u32;
         }
-        self.walk.index(w, rows)
+        self.walk.index(w, rows)?;
+        let m = self.walk.resolved.len();
+        self.floor.clear();
+        room(&mut self.floor, m, &self.budget, &mut self.charged)?;
+        self.floor.resize(m, 0);
+        Ok(())
     }
 
-    /// Every drawn item's cover of every resolved pixel, in paint order per pixel: its pair
-    /// where it has pieces there, else its constant coverage from the exact engine.
-    fn gather_entries(&mut self, w: u32, y0: u32) -> Result<()> {
+    /// Every drawn item's cover of every resolved pixel above what hides it there, in paint
+    /// order per pixel: a pair where it has a cell (its pieces walked, [`PixelWalk`]), else
+    /// its constant coverage from the exact engine; then the pieces and jumps by pair.
+    fn gather(&mut self, prepared: &Prepared, w: u32, rows: &Range<u32>) -> Result<()> {
+        let y0 = rows.start;
+        let mut from = 0;
+        for d in &self.drawn {
+            if d.hides {
+                for &(_, sp) in &self.spans[from..d.spans_end as usize] {
+                    if sp.value >= 1.0 {
+                        for j in self.walk.in_row(sp.y - y0, sp.x0 as i64, sp.x1 as i64, w) {
+                            self.floor[j as usize] = d.step;
+                        }
+                    }
+                }
+            }
+            from = d.spans_end as usize;
+        }
         self.entries.clear();
-        let (budget, charged) = (&*self.budget, &mut self.charged);
-        room(&mut self.entries, self.walk.pairs.len(), budget, charged)?;
-        for (k, p) in self.walk.pairs.iter().enumerate() {
-            self.entries.push(Entry {
-                pixel: p.pixel,
-                step: p.step,
-                kind: k as u32,
-                value: 0.0,
-            });
-        }
-        for &(step, c) in &self.cells {
-            let j = self.resolved_of[((c.y - y0) * w + c.x) as usize];
-            if j != NONE {
-                room(&mut self.entries, 1, budget, charged)?;
-                self.entries.push(Entry {
-                    pixel: j,
-                    step,
-                    kind: NONE,
-                    value: c.value,
-                });
+        let (mut c0, mut s0) = (0, 0);
+        for d in 0..self.drawn.len() {
+            let Drawn {
+                step,
+                cells_end,
+                spans_end,
+                ..
+            } = self.drawn[d];
+            let (c1, s1) = (cells_end as usize, spans_end as usize);
+            let Step::Draw(i) = prepared.steps[step as usize] else {
+                continue;
+            };
+            let item = &prepared.items[i];
+            self.item_cells.clear();
+            for &(_, c) in &self.cells[c0..c1] {
+                let j = self.resolved_of[((c.y - y0) * w + c.x) as usize];
+                if j != NONE && step >= self.floor[j as usize] {
+                    room(&mut self.item_cells, 1, &self.budget, &mut self.charged)?;
+                    self.item_cells.push((j, c.value));
+                }
             }
-        }
-        for k in 0..self.spans.len() {
-            let (step, sp) = self.spans[k];
-            for j in self.walk.in_row(sp.y - y0, sp.x0 as i64, sp.x1 as i64, w) {
-                room(&mut self.entries, 1, &self.budget, &mut self.charged)?;
-                self.entries.push(Entry {
-                    pixel: j,
-                    step,
-                    kind: NONE,
-                    value: sp.value,
-                });
+            room(
+                &mut self.entries,
+                self.item_cells.len(),
+                &self.budget,
+                &mut self.charged,
+            )?;
+            if item.clip.is_some() {
+                // Composited by its exact coverage of shape ∩ clip, as alpha.
+                for &(j, value) in &self.item_cells {
+                    let kind = NONE;
+                    self.entries.push((j, Entry { step, kind, value }));
+                }
+            } else if !self.item_cells.is_empty() {
+                if !self.item_cells.is_sorted_by_key(|c| c.0) {
+                    self.item_cells.sort_unstable_by_key(|c| c.0);
+                }
+                let first = self.walk.pairs.len() as u32;
+                for &(j, _) in &self.item_cells {
+                    let kind = self.walk.add_pair(j, step, item.rule)?;
+                    self.entries.push((
+                        j,
+                        Entry {
+                            step,
+                            kind,
+                            value: 0.0,
+                        },
+                    ));
+                }
+                let lines = band_lines(item, y0 / BAND_ROWS);
+                let pairs = first..self.walk.pairs.len() as u32;
+                self.walk.walk_pairs(lines, w, rows, pairs)?;
             }
+            for &(_, sp) in &self.spans[s0..s1] {
+                for j in self.walk.in_row(sp.y - y0, sp.x0 as i64, sp.x1 as i64, w) {
+                    if step >= self.floor[j as usize] {
+                        room(&mut self.entries, 1, &self.budget, &mut self.charged)?;
+                        let (kind, value) = (NONE, sp.value);
+                        self.entries.push((j, Entry { step, kind, value }));
+                    }
+                }
+            }
+            (c0, s0) = (c1, s1);
         }
-        self.entries
-            .sort_unstable_by_key(|e| (e.pixel, e.step, e.kind));
-        self.entries.dedup_by_key(|e| (e.pixel, e.step));
         let (budget, charged) = (&*self.budget, &mut self.charged);
+        let m = self.walk.resolved.len();
+        group(
+            &self.entries,
+            m,
+            &mut self.entry_at,
+            &mut self.by_pixel,
+            budget,
+            charged,
+        )?;
         let p = self.walk.pairs.len();
         group(
             &self.walk.pieces,
@@ -511,13 +576,11 @@ impl Band {
         base: &mut [[f32; 4]],
         space: ColorSpace,
     ) -> Result<()> {
-        let mut e = 0;
-        while e < self.entries.len() {
-            let j = self.entries[e].pixel;
-            let end = e + self.entries[e..].partition_point(|x| x.pixel == j);
-            let px = self.walk.resolved[j as usize];
+        for j in 0..self.walk.resolved.len() {
+            let px = self.walk.resolved[j];
             let at = (px % w, y0 + px / w);
-            self.pixel_program(prepared, layers, e..end, at);
+            let entries = self.entry_at[j] as usize..self.entry_at[j + 1] as usize;
+            self.pixel_program(prepared, layers, entries, at);
             let c = self.resolver.resolve(
                 &self.local_pieces,
                 &self.local_items,
@@ -529,7 +592,6 @@ impl Band {
                 ColorSpace::Linear => linear_to_srgb_premultiplied(c),
                 ColorSpace::Srgb => c,
             };
-            e = end;
         }
         Ok(())
     }
@@ -551,7 +613,7 @@ impl Band {
         self.open.push(0);
         self.masked.clear();
         for e in range {
-            let entry = self.entries[e];
+            let entry = self.by_pixel[e];
             let l = layers.of_step[entry.step as usize];
             // Close the layers that do not hold this step, open those that do.
             while let Some(&top) = self.open.last() {

@@ -10,22 +10,51 @@ pub(crate) mod walk;
 use crate::budget::{bytes_of, Budget};
 use crate::Result;
 
+/// The lesser of `a` and `b`, for the finite coordinates of the cut (one instruction, where
+/// `f64::min` also orders NaN).
+#[inline(always)]
+pub(crate) fn lesser(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// The greater of `a` and `b`, likewise.
+#[inline(always)]
+pub(crate) fn greater(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// Make room for `extra` more values in `v`, charging any growth (at least doubling) to
 /// `budget` first and adding it to `charged`.
+#[inline]
 pub(crate) fn room<T>(
     v: &mut Vec<T>,
     extra: usize,
     budget: &Budget,
     charged: &mut u64,
 ) -> Result<()> {
-    let need = v.len() + extra;
-    if need > v.capacity() {
-        let new = need.max(2 * v.capacity()).max(64);
-        let bytes = bytes_of::<T>(new - v.capacity());
-        budget.charge("the state of the exact pixel cut", bytes)?;
-        *charged += bytes;
-        v.reserve_exact(new - v.len());
+    if v.len() + extra <= v.capacity() {
+        return Ok(());
     }
+    grow(v, extra, budget, charged)
+}
+
+/// [`room`] when `v` must grow.
+#[cold]
+fn grow<T>(v: &mut Vec<T>, extra: usize, budget: &Budget, charged: &mut u64) -> Result<()> {
+    let need = v.len() + extra;
+    let new = need.max(2 * v.capacity()).max(64);
+    let bytes = bytes_of::<T>(new - v.capacity());
+    budget.charge("the state of the exact pixel cut", bytes)?;
+    *charged += bytes;
+    v.reserve_exact(new - v.len());
     Ok(())
 }
 

@@ -9,7 +9,7 @@
 //! ([`Op`]), in which a partial item covers or not according to its winding.
 //!
 //! The pixel is cut into slabs in y at every end point of a piece and every crossing of two
-//! pieces. Inside a slab `[y₀, y₁]` of height `h` the pieces are straight and do not cross,
+//! pieces (found going down, among neighbours only: [`Resolver::sweep`]). Inside a slab `[y₀, y₁]` of height `h` the pieces are straight and do not cross,
 //! so sorted by x at the slab's middle they bound trapezoids, the one between `x_a` and
 //! `x_b` (at the middle) of area `h · (x_b − x_a)` exactly. Along the left side item `k`
 //! has the winding `W_k + J_k(slab)`, `J_k` the sum of its jumps at or above the slab's top;
@@ -21,12 +21,13 @@
 //! solid paints, up to rounding: the areas to a few ulps, the colours as the compositor's
 //! f32 arithmetic.
 //!
-//! Work: `n²` pair tests for the crossings and `S · n` for the slabs (`S ≤ 2n + k + 2`
+//! Work: counted as `n²` for the crossings and `S · n` for the slabs (`S ≤ 2n + k + 2`
 //! slabs for `n` pieces and `k` crossings). A pixel whose work would pass
 //! [`MAX_PIXEL_WORK`] is refused with an error naming it, so a dense pixel costs a bounded
 //! time; so is a render whose pixels' work together would pass [`MAX_RENDER_WORK`]
 //! ([`RenderWork`]), so a scene of many dense pixels does too.
 
+use super::{greater, lesser};
 use crate::composite::{blend, mask_value, over};
 use crate::geometry::FillRule;
 use crate::scene::{BlendMode, MaskKind};
@@ -132,7 +133,7 @@ pub(crate) enum Op {
 }
 
 /// A non-horizontal piece as the sweep takes it: `x(y) = x0 + (y − y0) · slope` for `y` in
-/// `y0..y1`, clamped to the piece's x range `lo..hi`.
+/// `y0..y1`, clamped to the piece's x range `lo..hi` (within the pixel).
 #[derive(Clone, Copy, Debug)]
 struct Edge {
     y0: f64,
@@ -148,8 +149,26 @@ struct Edge {
 impl Edge {
     #[inline]
     fn x_at(&self, y: f64) -> f64 {
-        (self.x0 + (y - self.y0) * self.slope).clamp(self.lo, self.hi)
+        lesser(
+            greater(self.x0 + (y - self.y0) * self.slope, self.lo),
+            self.hi,
+        )
     }
+}
+
+/// Where edges `a` and `b` cross, if they do: `x_a − x_b` is linear in y over the heights
+/// both span, so a strict change of sign between its ends is one crossing (the same y
+/// whichever of the two is `a`: the differences only change sign).
+#[inline]
+fn crossing(a: &Edge, b: &Edge) -> Option<f64> {
+    let (lo, hi) = (greater(a.y0, b.y0), lesser(a.y1, b.y1));
+    if lo >= hi || a.hi < b.lo || b.hi < a.lo {
+        return None;
+    }
+    let f0 = a.x_at(lo) - b.x_at(lo);
+    let f1 = a.x_at(hi) - b.x_at(hi);
+    let crosses = (f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0);
+    crosses.then(|| lo + (hi - lo) * (f0 / (f0 - f1)))
 }
 
 /// Scratch of the resolve, reused from pixel to pixel.
@@ -157,7 +176,6 @@ impl Edge {
 pub(crate) struct Resolver {
     /// The render's total work, charged with each pixel's.
     work: Arc<RenderWork>,
-    ys: Vec<f64>,
     /// Jumps `(y, item, Δ)` sorted by y.
     jumps: Vec<(f64, u32, i32)>,
     level: Vec<i32>,
@@ -170,6 +188,12 @@ pub(crate) struct Resolver {
     /// The covering set along the pixel's left side in the current slab, and across it.
     left: Vec<u64>,
     set: Vec<u64>,
+    /// The current run of slabs of one structure: the `(item, winding)` of its edges left
+    /// to right, the windings and covering set along its left side, and its gaps' areas.
+    run: Vec<(u32, i32)>,
+    run_level: Vec<i32>,
+    run_left: Vec<u64>,
+    gaps: Vec<f64>,
     areas: SetAreas,
     stack: Vec<[f32; 4]>,
 }
@@ -254,24 +278,14 @@ impl Resolver {
         let n = pieces.len() as u64;
         check_work(n * n, pieces.len(), items.len(), at)?;
         self.work.charge(n * n)?;
-        self.cut(pieces);
-        let slabs = self.ys.len().saturating_sub(1) as u64;
-        check_work(slabs * n, pieces.len(), items.len(), at)?;
-        self.work.charge(slabs * n)?;
+        self.edges(pieces);
         self.left_windings(items, jumps);
-        self.sweep(items);
-        Ok(())
+        let slabs = self.sweep(items, (pieces.len(), at))?;
+        self.work.charge(slabs * n)
     }
 
-    /// The slab boundaries: 0, 1, every end point and every crossing of two pieces; and
-    /// the non-horizontal pieces as edges by their top, which the sweep takes in turn.
-    /// With the edges by top, the edges that can cross edge `a` are those after it whose
-    /// top is above `a`'s bottom: the pair tests stop at the first that is not.
-    fn cut(&mut self, pieces: &[Piece]) {
-        self.ys.clear();
-        self.ys.extend([0.0, 1.0]);
-        self.ys
-            .extend(pieces.iter().flat_map(|a| [a.top.y, a.bottom.y]));
+    /// The non-horizontal pieces as edges by their top, which the sweep takes in turn.
+    fn edges(&mut self, pieces: &[Piece]) {
         self.edges.clear();
         self.edges
             .extend(pieces.iter().filter(|p| p.wind != 0).map(|p| Edge {
@@ -279,33 +293,12 @@ impl Resolver {
                 y1: p.bottom.y,
                 x0: p.top.x,
                 slope: (p.bottom.x - p.top.x) / (p.bottom.y - p.top.y),
-                lo: p.top.x.min(p.bottom.x),
-                hi: p.top.x.max(p.bottom.x),
+                lo: p.top.x.min(p.bottom.x).max(0.0),
+                hi: p.top.x.max(p.bottom.x).min(1.0),
                 item: p.item,
                 wind: p.wind,
             }));
         sort_small(&mut self.edges, |a, b| a.y0 < b.y0);
-        for (i, a) in self.edges.iter().enumerate() {
-            for b in &self.edges[i + 1..] {
-                if b.y0 >= a.y1 {
-                    break;
-                }
-                let (lo, hi) = (b.y0, a.y1.min(b.y1));
-                if lo >= hi || a.hi < b.lo || b.hi < a.lo {
-                    continue;
-                }
-                // x_a − x_b is linear in y over [lo, hi]: a sign change is one crossing
-                // (the same y whichever of the two is `a`: the differences only change sign).
-                let f0 = a.x_at(lo) - b.x_at(lo);
-                let f1 = a.x_at(hi) - b.x_at(hi);
-                if (f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0) {
-                    self.ys.push(lo + (hi - lo) * (f0 / (f0 - f1)));
-                }
-            }
-        }
-        self.ys.retain(|y| (0.0..=1.0).contains(y));
-        sort_small(&mut self.ys, |a, b| a < b);
-        self.ys.dedup();
     }
 
     /// `W_k` of every item: `level[k]` is then the winding along the left side at the top
@@ -334,11 +327,20 @@ impl Resolver {
         );
     }
 
-    /// Walk every slab left to right, summing the trapezoids' areas per covering set. The
-    /// edges spanning a slab keep their order from the slab above but where two crossed at
-    /// its top, so sorting them by x anew takes about one step each; the covering set along
-    /// the left side changes only at jumps.
-    fn sweep(&mut self, items: &[Partial]) {
+    /// Cut the pixel into slabs from the top down and walk each left to right, summing the
+    /// trapezoids' areas per covering set; the number of slabs. A slab ends at the first
+    /// of: the pixel's bottom, the next edge's top, the bottom of an edge spanning it, the
+    /// next jump, the first crossing of two edges spanning it. Only neighbours in x need
+    /// testing for that crossing: edges `a` and `c` with `b` between them just below the
+    /// slab's top cannot meet before `b` meets one of them or ends (Shamos and Hoey 1976,
+    /// Bentley and Ottmann 1979). The edges' order at the slab's middle is then their order
+    /// in the whole slab; it is kept from slab to slab, so sorting anew takes about one step
+    /// per edge. The covering set along the left side changes only at jumps. A slab whose
+    /// edges are of the items and windings, left to right, of the slab above (as where one
+    /// piece of a path ends and the next begins), with no jump between, has the covering
+    /// sets of that slab in its gaps: the gaps' areas of such a run of slabs are summed and
+    /// given to the sets once ([`Resolver::end_run`]). `(pieces, at)` for the work limit.
+    fn sweep(&mut self, items: &[Partial], (pieces, at): (usize, (u32, u32))) -> Result<u64> {
         let words = items.len().div_ceil(64).max(1);
         self.areas.clear(words);
         self.active.clear();
@@ -348,10 +350,12 @@ impl Resolver {
         self.set.resize(words, 0);
         self.winding.clear();
         self.winding.extend_from_slice(&self.level);
-        let (mut next, mut entering) = (0, 0);
-        for s in 0..self.ys.len().saturating_sub(1) {
-            let (y0, y1) = (self.ys[s], self.ys[s + 1]);
-            let mut changed = s == 0;
+        self.run.clear();
+        self.gaps.clear();
+        let (mut next, mut entering, mut slabs) = (0, 0, 0u64);
+        let mut y0 = 0.0;
+        while y0 < 1.0 {
+            let mut changed = slabs == 0;
             while next < self.jumps.len() && self.jumps[next].0 <= y0 {
                 let (_, k, d) = self.jumps[next];
                 self.level[k as usize] += d;
@@ -366,53 +370,118 @@ impl Resolver {
                     }
                 }
             }
-            // The edges spanning the slab (every end point is a slab boundary), by x at
-            // its middle.
+            // The edges spanning the slab, and where it ends but for crossings.
             let edges = &self.edges;
             let mut kept = 0;
             for a in 0..self.active.len() {
                 let e = self.active[a];
-                if edges[e.1 as usize].y1 >= y1 {
+                if edges[e.1 as usize].y1 > y0 {
                     self.active[kept] = e;
                     kept += 1;
                 }
             }
             self.active.truncate(kept);
             while entering < edges.len() && edges[entering].y0 <= y0 {
-                self.active.push((0.0, entering as u32));
+                if edges[entering].y1 > y0 {
+                    self.active.push((0.0, entering as u32));
+                }
                 entering += 1;
             }
-            let (h, mid) = (y1 - y0, 0.5 * (y0 + y1));
-            for a in self.active.iter_mut() {
-                a.0 = edges[a.1 as usize].x_at(mid).clamp(0.0, 1.0);
+            let mut y1: f64 = 1.0;
+            if let Some(e) = edges.get(entering) {
+                y1 = lesser(y1, e.y0);
             }
-            sort_small(&mut self.active, |a, b| a.0 < b.0);
-            // Left to right: the trapezoid up to each edge is covered by `set`; passing
-            // the edge adds its winding to its item.
-            self.set.copy_from_slice(&self.left);
-            self.winding.copy_from_slice(&self.level);
+            if let Some(j) = self.jumps.get(next) {
+                y1 = lesser(y1, j.0);
+            }
+            for &(_, i) in &self.active {
+                y1 = lesser(y1, edges[i as usize].y1);
+            }
+            // By x at the middle, the slab shortened to the first crossing of neighbours
+            // (each shortening moves the middle up; the crossings are fixed values).
+            loop {
+                let mid = 0.5 * (y0 + y1);
+                for a in self.active.iter_mut() {
+                    a.0 = edges[a.1 as usize].x_at(mid);
+                }
+                sort_small(&mut self.active, |a, b| a.0 < b.0);
+                let mut end = y1;
+                for w in self.active.windows(2) {
+                    let (a, b) = (&edges[w[0].1 as usize], &edges[w[1].1 as usize]);
+                    if let Some(y) = crossing(a, b).filter(|&y| y > y0) {
+                        end = lesser(end, y);
+                    }
+                }
+                if end >= y1 {
+                    break;
+                }
+                y1 = end;
+            }
+            slabs += 1;
+            check_work(slabs * pieces as u64, pieces, items.len(), at)?;
+            // The gaps between the edges, left to right: added to the run's when the slab
+            // has its structure, else the run ends and this slab starts the next.
+            let h = y1 - y0;
+            let same = !changed
+                && self.run.len() == self.active.len()
+                && self
+                    .active
+                    .iter()
+                    .zip(&self.run)
+                    .all(|(&(_, i), &r)| (edges[i as usize].item, edges[i as usize].wind) == r);
+            if !same {
+                self.end_run(items);
+                let edges = &self.edges;
+                self.run.clear();
+                self.run.extend(
+                    self.active
+                        .iter()
+                        .map(|&(_, i)| (edges[i as usize].item, edges[i as usize].wind)),
+                );
+                self.run_level.clear();
+                self.run_level.extend_from_slice(&self.level);
+                self.run_left.clear();
+                self.run_left.extend_from_slice(&self.left);
+                self.gaps.clear();
+                self.gaps.resize(self.active.len() + 1, 0.0);
+            }
             let mut x = 0.0;
-            for &(xa, i) in &self.active {
-                let area = h * (xa - x);
-                if area > 0.0 {
-                    self.areas.add(&self.set, area);
-                }
+            for (g, &(xa, _)) in self.active.iter().enumerate() {
+                self.gaps[g] += h * (xa - x);
                 x = xa;
-                let e = &edges[i as usize];
-                let k = e.item as usize;
-                self.winding[k] += e.wind;
-                let bit = 1u64 << (k % 64);
-                if items[k].rule.inside(self.winding[k]) {
-                    self.set[k / 64] |= bit;
-                } else {
-                    self.set[k / 64] &= !bit;
-                }
             }
-            let area = h * (1.0 - x);
+            self.gaps[self.active.len()] += h * (1.0 - x);
+            y0 = y1;
+        }
+        self.end_run(items);
+        Ok(slabs)
+    }
+
+    /// Add the current run's gaps to their covering sets: left to right, the gap up to each
+    /// edge is covered by `set`; passing the edge adds its winding to its item.
+    fn end_run(&mut self, items: &[Partial]) {
+        if self.gaps.is_empty() {
+            return;
+        }
+        self.set.copy_from_slice(&self.run_left);
+        self.winding.copy_from_slice(&self.run_level);
+        for (g, &area) in self.gaps.iter().enumerate() {
             if area > 0.0 {
                 self.areas.add(&self.set, area);
             }
+            let Some(&(k, wind)) = self.run.get(g) else {
+                break;
+            };
+            let k = k as usize;
+            self.winding[k] += wind;
+            let bit = 1u64 << (k % 64);
+            if items[k].rule.inside(self.winding[k]) {
+                self.set[k / 64] |= bit;
+            } else {
+                self.set[k / 64] &= !bit;
+            }
         }
+        self.gaps.clear();
     }
 
     /// `Σ area × colour` over the covering sets, each set's colour the display list
@@ -497,25 +566,29 @@ impl SetAreas {
     }
 
     /// Add `area` to the set `set`.
-    #[inline]
+    #[inline(always)]
     fn add(&mut self, set: &[u64], area: f64) {
-        if self.words == 1 {
-            // One word (at most 64 items): the keys are the sets. The set met last first:
-            // neighbouring trapezoids often share it.
+        // The set met last first: neighbouring trapezoids often share it.
+        if self.words == 1 && self.keys.get(self.last) == set.first() {
+            self.areas[self.last] += area;
+            return;
+        }
+        self.add_other(set, area);
+    }
+
+    /// [`SetAreas::add`] but for the set met last.
+    fn add_other(&mut self, set: &[u64], area: f64) {
+        if self.words == 1 && self.areas.len() <= LINEAR_SETS {
+            // One word (at most 64 items): the keys are the sets.
             let key = set[0];
-            if self.keys.get(self.last) == Some(&key) {
-                self.areas[self.last] += area;
-                return;
-            }
-            if self.areas.len() <= LINEAR_SETS {
-                if let Some(i) = self.keys.iter().position(|&k| k == key) {
+            match self.keys.iter().position(|&k| k == key) {
+                Some(i) => {
                     self.areas[i] += area;
                     self.last = i;
-                    return;
                 }
-                self.insert(set, area);
-                return;
+                None => self.insert(set, area),
             }
+            return;
         }
         self.add_words(set, area);
     }

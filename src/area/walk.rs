@@ -15,8 +15,8 @@
 //! [`LINEAR_TARGETS`], then binary); the segment is clipped only in rows where a target's
 //! column meets its x range; plus one step per piece and per target.
 
-use super::room;
 use super::trapezoids::Piece;
+use super::{greater, lesser, room};
 use crate::budget::Budget;
 use crate::geometry::{x_at, y_at, FillRule, Line};
 use crate::Result;
@@ -210,7 +210,7 @@ impl PixelWalk {
         let right = self.cols.iter().max().map_or(0.0, |&c| c as f64 + 1.0);
         for l in lines {
             let (p0, p1) = (l.p0, l.p1);
-            if p0.x.min(p1.x) > right {
+            if lesser(p0.x, p1.x) > right {
                 continue;
             }
             if p0.y == p1.y {
@@ -226,14 +226,14 @@ impl PixelWalk {
             let r1 = ceil_i(b.y).min(rows.end as i64);
             // The columns the segment can have pieces in (one more on the left, where a
             // vertical segment on a pixel side belongs).
-            let (c0, c1) = (ceil_i(a.x.min(b.x)) - 1, ceil_i(a.x.max(b.x)));
+            let (c0, c1) = (ceil_i(lesser(a.x, b.x)) - 1, ceil_i(greater(a.x, b.x)));
             for r in r0..r1 {
                 let ry = (r - rows.start as i64) as u32;
                 let (t0, t1) = self.row_targets(ry);
                 if t0 == t1 {
                     continue;
                 }
-                let (ya, yb) = (a.y.max(r as f64), b.y.min(r as f64 + 1.0));
+                let (ya, yb) = (greater(a.y, r as f64), lesser(b.y, r as f64 + 1.0));
                 if ya >= yb {
                     continue;
                 }
@@ -337,7 +337,7 @@ impl PixelWalk {
     fn portion(&mut self, part: &Part, ts: Range<u32>, base: u32) -> Result<()> {
         let Part { ta, tb, dir, r } = *part;
         let cover = dir as f64 * (tb.y - ta.y);
-        let (xmin, xmax) = (ta.x.min(tb.x), ta.x.max(tb.x));
+        let (xmin, xmax) = (lesser(ta.x, tb.x), greater(ta.x, tb.x));
         let piece = |top: DVec2, bottom: DVec2, col: f64| {
             let origin = DVec2::new(col, r);
             Piece {
@@ -372,7 +372,7 @@ impl PixelWalk {
         let mut t = self.first_at(ts.start, ts.end, lo_col);
         while t < ts.end && (self.cols[t as usize] as i64) < hi_col {
             let col = self.cols[t as usize] as f64;
-            let (lo, hi) = (xmin.max(col), xmax.min(col + 1.0));
+            let (lo, hi) = (greater(xmin, col), lesser(xmax, col + 1.0));
             if hi > lo {
                 let pl = if lo == xmin { left_end } else { at_x(lo) };
                 let ph = if hi == xmax { right_end } else { at_x(hi) };

@@ -189,10 +189,9 @@ pub(crate) struct Resolver {
     left: Vec<u64>,
     set: Vec<u64>,
     /// The current run of slabs of one structure: the `(item, winding)` of its edges left
-    /// to right, the windings and covering set along its left side, and its gaps' areas.
+    /// to right and its gaps' areas (the windings and covering set along its left side are
+    /// `level` and `left`: a run ends before a jump changes them).
     run: Vec<(u32, i32)>,
-    run_level: Vec<i32>,
-    run_left: Vec<u64>,
     gaps: Vec<f64>,
     areas: SetAreas,
     stack: Vec<[f32; 4]>,
@@ -356,6 +355,10 @@ impl Resolver {
         let mut y0 = 0.0;
         while y0 < 1.0 {
             let mut changed = slabs == 0;
+            if self.jumps.get(next).is_some_and(|j| j.0 <= y0) {
+                // The windings along the left side change: the run ends first.
+                self.end_run(items);
+            }
             while next < self.jumps.len() && self.jumps[next].0 <= y0 {
                 let (_, k, d) = self.jumps[next];
                 self.level[k as usize] += d;
@@ -438,10 +441,6 @@ impl Resolver {
                         .iter()
                         .map(|&(_, i)| (edges[i as usize].item, edges[i as usize].wind)),
                 );
-                self.run_level.clear();
-                self.run_level.extend_from_slice(&self.level);
-                self.run_left.clear();
-                self.run_left.extend_from_slice(&self.left);
                 self.gaps.clear();
                 self.gaps.resize(self.active.len() + 1, 0.0);
             }
@@ -463,8 +462,8 @@ impl Resolver {
         if self.gaps.is_empty() {
             return;
         }
-        self.set.copy_from_slice(&self.run_left);
-        self.winding.copy_from_slice(&self.run_level);
+        self.set.copy_from_slice(&self.left);
+        self.winding.copy_from_slice(&self.level);
         for (g, &area) in self.gaps.iter().enumerate() {
             if area > 0.0 {
                 self.areas.add(&self.set, area);
@@ -557,7 +556,9 @@ impl SetAreas {
         self.words = words;
         self.keys.clear();
         self.areas.clear();
-        self.index.clear();
+        if !self.index.is_empty() {
+            self.index.clear();
+        }
         self.last = 0;
     }
 
@@ -713,6 +714,35 @@ mod tests {
             .collect();
         for i in 0..4 {
             assert!((c[i] - want[i]).abs() < 1e-7, "{c:?} vs {want:?}");
+        }
+    }
+
+    /// Two diagonals and the vertical through their crossing, three items each covering
+    /// right of its piece: the six regions of the square, by closed form ¼ (right and left
+    /// triangles) and ⅛ (each half of the top and bottom ones). All three pieces meet at
+    /// the centre, which only neighbours in x are tested for.
+    #[test]
+    fn a_triple_point_cuts_six_regions() {
+        let pieces = [
+            piece(0.0, 0.0, 1.0, 1.0, 0),
+            piece(1.0, 0.0, 0.0, 1.0, 1),
+            piece(0.5, 0.0, 0.5, 1.0, 2),
+        ];
+        let items = [partial(FillRule::NonZero, 0.0); 3];
+        let mut r = Resolver::default();
+        let regions = [
+            (0b111, 0.25),
+            (0b000, 0.25),
+            (0b101, 0.125),
+            (0b001, 0.125),
+            (0b110, 0.125),
+            (0b010, 0.125),
+        ];
+        for (set, want) in regions {
+            let a = r
+                .area_where(&pieces, &items, &[], |s| s[0] == set, (0, 0))
+                .unwrap();
+            assert!((a - want).abs() < 1e-12, "{set:03b}: {a} vs {want}");
         }
     }
 

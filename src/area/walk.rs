@@ -73,6 +73,9 @@ pub(crate) struct PixelWalk {
     target_row: Vec<u32>,
     cols: Vec<u32>,
     carried: Vec<f64>,
+    /// Bit `r` set when band row `r` (of the first 64) has targets; rows past 64 are
+    /// always walked.
+    target_rows: u64,
 }
 
 impl Drop for PixelWalk {
@@ -104,6 +107,7 @@ impl PixelWalk {
             target_row: Vec::new(),
             cols: Vec::new(),
             carried: Vec::new(),
+            target_rows: 0,
         }
     }
 
@@ -224,6 +228,9 @@ impl PixelWalk {
             };
             let r0 = floor_i(a.y).max(rows.start as i64);
             let r1 = ceil_i(b.y).min(rows.end as i64);
+            if r0 >= r1 || !self.meets_targets(r0 - rows.start as i64, r1 - rows.start as i64) {
+                continue;
+            }
             // The columns the segment can have pieces in (one more on the left, where a
             // vertical segment on a pixel side belongs).
             let (c0, c1) = (ceil_i(lesser(a.x, b.x)) - 1, ceil_i(greater(a.x, b.x)));
@@ -295,10 +302,24 @@ impl PixelWalk {
             self.target_row[ry as usize + 1] += 1;
             self.cols.push(px - ry * w);
         }
+        self.target_rows = 0;
         for r in 0..rows {
+            if self.target_row[r + 1] > 0 && r < 64 {
+                self.target_rows |= 1 << r;
+            }
             self.target_row[r + 1] += self.target_row[r];
         }
         Ok(())
+    }
+
+    /// Whether some band row of `r0..r1` (`r0 < r1`, from the first band row) has a target.
+    #[inline]
+    fn meets_targets(&self, r0: i64, r1: i64) -> bool {
+        if r1 > 64 {
+            return true;
+        }
+        let span = (u64::MAX >> (64 - (r1 - r0))) << r0;
+        self.target_rows & span != 0
     }
 
     /// The current item's targets in band row `ry`.

@@ -13,24 +13,30 @@
 //!    item counts as partial wherever it draws.
 //! 2. Pixels where two or more items have a coverage strictly between 0 and 1 (counted
 //!    from the last opaque item outside any group that covers the pixel wholly: it hides
-//!    what is below) are *resolved*: every item's segments are walked row by row and
-//!    clipped to those pixels (the pieces, [`crate::area::walk`]), and each item's mean winding along
-//!    the pixel's left side is summed from the covers of its pieces to the left in the
-//!    row (the exact engine's carry). A
-//!    segment lying on a pixel's left side belongs to the pixel on its left, so along
-//!    `x = x₀ + ε` the item's winding changes only at end points of its own pieces in the
-//!    pixel lying on `x = x₀`, by `−sign(dx)` of the segment (the *jumps*).
-//!    [`crate::area::trapezoids`] then cuts the pixel into trapezoids of constant covering set
-//!    and sums area × colour; that value replaces the one of step 1.
+//!    what is below) are *resolved*. Their display list leaves out what that item hides:
+//!    compositing it (opaque paint, coverage 1, no layer open) replaces whatever lies
+//!    below, so the pixel's colour is the same without it. Of the items left, one without
+//!    a cell in the pixel covers it wholly or not at all, up to a set of measure zero (the
+//!    exact engine gives spans only to pixels no edge of the item passes through), and
+//!    keeps its constant coverage; one with a cell is walked, row by row and only in its cells'
+//!    rows, clipped to its cells in resolved pixels (the pieces, [`crate::area::walk`]),
+//!    and its mean winding along each such pixel's left side is summed from the covers of
+//!    its segment parts to the left in the row (the exact engine's carry). A segment lying
+//!    on a pixel's left side belongs to the pixel on its left, so along `x = x₀ + ε` the
+//!    item's winding changes only at end points of its own pieces in the pixel lying on
+//!    `x = x₀`, by `−sign(dx)` of the segment (the *jumps*). [`crate::area::trapezoids`]
+//!    then cuts the pixel into trapezoids of constant covering set and sums area × colour;
+//!    that value replaces the one of step 1.
 //!
 //! A clipped item's coverage is the exact area of `shape ∩ clip` ([`crate::clip`]); where
 //! another item is partial in the same pixel it composites by that coverage as alpha (its
 //! pieces are not walked), so only there, between a clipped item and the others, the
 //! value conflates.
 //!
-//! Cost: the exact engine's, plus one walk over the rows of every segment of a band with
-//! resolved pixels (a binary search per segment row), plus the resolves, which follow
-//! their pieces (see [`crate::area::trapezoids`] for the bound on one pixel). Memory: the
+//! Cost: the exact engine's, plus, per item with a cell in a resolved pixel of a band, one
+//! walk over the rows of its segments there that hold such cells (a short search among the
+//! item's cells of the row per segment row), plus the resolves, which follow their pieces
+//! (see [`crate::area::trapezoids`] for the bound on one pixel). Memory: the
 //! band's coverage, pieces and per-pixel state, charged to the render's budget as it grows.
 
 use super::{prepare, Item, Prepared, SceneRenderer, Step, BAND_ROWS};

@@ -190,8 +190,14 @@ const UNFILED_BANDS: u32 = 2;
 impl Item {
     /// The bands segment `l` reaches, within `first..=last` (each once).
     fn bands_of(l: &Line, first: u32, last: u32) -> Range<u32> {
-        let band = |y: f64| (y.max(0.0) as u32) / BAND_ROWS;
-        band(l.p0.y.min(l.p1.y)).max(first)..(band(l.p0.y.max(l.p1.y)) + 1).min(last + 1)
+        // `as u32` takes a negative y to row 0.
+        let band = |y: f64| (y as u32) / BAND_ROWS;
+        let (lo, hi) = if l.p0.y < l.p1.y {
+            (l.p0.y, l.p1.y)
+        } else {
+            (l.p1.y, l.p0.y)
+        };
+        band(lo).max(first)..(band(hi) + 1).min(last + 1)
     }
 
     /// File the segments by band when the item reaches many (a counting sort).

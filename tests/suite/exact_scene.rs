@@ -69,7 +69,8 @@ fn random_color(rng: &mut Rng, alpha: (f64, f64)) -> Color {
 
 /// Scenes with shared edges: jittered triangle meshes (opaque and translucent, one inside a
 /// group of opacity 0.6), a self-overlapping star under each fill rule, a ring (even-odd)
-/// and a disc, overlapping one another.
+/// and a disc, overlapping one another; and partial shapes under and over an opaque cover
+/// (what it hides wholly is left out of the pixels it covers, not what it covers in part).
 fn scenes() -> Vec<(&'static str, Scene)> {
     let mut rng = Rng::new(0x5ce2e);
     let mut out = Vec::new();
@@ -144,6 +145,28 @@ fn scenes() -> Vec<(&'static str, Scene)> {
         Color::rgba(0.6, 0.1, 0.7, 1.0),
     ));
     out.push(("stars, ring and disc", scene));
+    // Two partial shapes, an opaque cover over part of them, two more over its edges.
+    let mut scene = Scene::new(24.0, 20.0);
+    let paths = [
+        star(DVec2::new(9.3, 9.7), 8.2),
+        Path::circle(13.1, 10.4, 6.7),
+        Path::rect(5.3, 4.6, 12.4, 9.8),
+        star(DVec2::new(12.6, 9.1), 6.9),
+        Path::circle(10.2, 8.3, 4.4),
+    ];
+    let (even, nonzero) = (FillRule::EvenOdd, FillRule::NonZero);
+    let rules = [even, nonzero, nonzero, nonzero, even];
+    let colors = [
+        [0.8, 0.3, 0.2, 0.9],
+        [0.2, 0.5, 0.9, 0.6],
+        [0.1, 0.7, 0.3, 1.0],
+        [0.9, 0.8, 0.1, 0.7],
+        [0.5, 0.1, 0.6, 0.8],
+    ];
+    for ((path, rule), [r, g, b, a]) in paths.into_iter().zip(rules).zip(colors) {
+        scene.push(Shape::fill(path, rule, Color::rgba(r, g, b, a)));
+    }
+    out.push(("partial shapes under and over an opaque cover", scene));
     out
 }
 

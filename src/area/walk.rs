@@ -18,7 +18,7 @@
 use super::trapezoids::Piece;
 use super::{greater, lesser, room};
 use crate::budget::Budget;
-use crate::geometry::{x_at, y_at, FillRule, Line};
+use crate::geometry::{FillRule, Line};
 use crate::Result;
 use glam::DVec2;
 use std::ops::Range;
@@ -233,7 +233,11 @@ impl PixelWalk {
             }
             // The columns the segment can have pieces in (one more on the left, where a
             // vertical segment on a pixel side belongs).
-            let (c0, c1) = (ceil_i(lesser(a.x, b.x)) - 1, ceil_i(greater(a.x, b.x)));
+            let (xl, xh) = (lesser(a.x, b.x), greater(a.x, b.x));
+            let (c0, c1) = (ceil_i(xl) - 1, ceil_i(xh));
+            // x at height y: a.x + (y − a.y) · dx/dy, within the segment's x range; the
+            // same value for the rows on both sides of a row boundary.
+            let dxdy = (b.x - a.x) / (b.y - a.y);
             for r in r0..r1 {
                 let ry = (r - rows.start as i64) as u32;
                 let (t0, t1) = self.row_targets(ry);
@@ -255,7 +259,7 @@ impl PixelWalk {
                 }
                 let at = |y: f64, end: DVec2| match y == end.y {
                     true => end,
-                    false => DVec2::new(x_at(a, b, y), y),
+                    false => DVec2::new(lesser(greater(a.x + (y - a.y) * dxdy, xl), xh), y),
                 };
                 let part = Part {
                     ta: at(ya, a),
@@ -386,7 +390,10 @@ impl PixelWalk {
         // The end at xmin, and where the part crosses x = X.
         let left_end = if ta.x < tb.x { ta } else { tb };
         let right_end = if ta.x < tb.x { tb } else { ta };
-        let at_x = |x: f64| DVec2::new(x, y_at(ta, tb, x));
+        // y at x: ta.y + (x − ta.x) · dy/dx, within the part's y range (the same value for
+        // the pixels on both sides of a column boundary).
+        let dydx = (tb.y - ta.y) / (tb.x - ta.x);
+        let at_x = |x: f64| DVec2::new(x, lesser(greater(ta.y + (x - ta.x) * dydx, ta.y), tb.y));
         // Going down past a piece's end on its pixel's left side, the winding along that
         // side changes by −sign(dx) of the segment.
         let jump = -(dir * (tb.x - ta.x).signum() as i32);

@@ -374,19 +374,23 @@ impl Band {
         resolved.retain(|&p| partial[p as usize] >= 2);
         resolved.sort_unstable();
         resolved.dedup();
-        for &(_, c) in &self.cells {
-            self.partial[((c.y - rows.start) * w + c.x) as usize] = 0;
-        }
-        if layers.blended.iter().any(|&b| b) {
+        // The counts back to 0 for the next band: here, or as `gather` takes the cells.
+        let blended = layers.blended.iter().any(|&b| b);
+        let reset_here = self.walk.resolved.is_empty() || blended;
+        if blended {
             // Blended items counted the pixels of their spans too.
             self.partial[..n].fill(0);
+        } else if reset_here {
+            for &(_, c) in &self.cells {
+                self.partial[((c.y - rows.start) * w + c.x) as usize] = 0;
+            }
         }
         if self.walk.resolved.is_empty() {
             return Ok(());
         }
         self.index_resolved(w, rows.len())?;
         let result = self
-            .gather(prepared, w, &rows)
+            .gather(prepared, w, &rows, !reset_here)
             .and_then(|()| self.resolve_all(prepared, layers, w, rows.start, base, space));
         for &p in &self.walk.resolved {
             self.resolved_of[p as usize] = NONE;
@@ -462,7 +466,14 @@ impl Band {
     /// Every drawn item's cover of every resolved pixel above what hides it there, in paint
     /// order per pixel: a pair where it has a cell (its pieces walked, [`PixelWalk`]), else
     /// its constant coverage from the exact engine; then the pieces and jumps by pair.
-    fn gather(&mut self, prepared: &Prepared, w: u32, rows: &Range<u32>) -> Result<()> {
+    /// `reset`: set the partial counts of the cells' pixels back to 0 on the way.
+    fn gather(
+        &mut self,
+        prepared: &Prepared,
+        w: u32,
+        rows: &Range<u32>,
+        reset: bool,
+    ) -> Result<()> {
         let y0 = rows.start;
         let mut from = 0;
         for d in &self.drawn {
@@ -486,19 +497,24 @@ impl Band {
                 spans_end,
                 ..
             } = self.drawn[d];
-            let (c1, s1) = (cells_end as usize, spans_end as usize);
-            let Step::Draw(i) = prepared.steps[step as usize] else {
-                continue;
-            };
-            let item = &prepared.items[i];
+            let (cells, spans) = (c0..cells_end as usize, s0..spans_end as usize);
+            (c0, s0) = (cells.end, spans.end);
             self.item_cells.clear();
-            for &(_, c) in &self.cells[c0..c1] {
-                let j = self.resolved_of[((c.y - y0) * w + c.x) as usize];
+            for &(_, c) in &self.cells[cells] {
+                let at = ((c.y - y0) * w + c.x) as usize;
+                if reset {
+                    self.partial[at] = 0;
+                }
+                let j = self.resolved_of[at];
                 if j != NONE && step >= self.floor[j as usize] {
                     room(&mut self.item_cells, 1, &self.budget, &mut self.charged)?;
                     self.item_cells.push((j, c.value));
                 }
             }
+            let Step::Draw(i) = prepared.steps[step as usize] else {
+                continue;
+            };
+            let item = &prepared.items[i];
             room(
                 &mut self.entries,
                 self.item_cells.len(),
@@ -531,7 +547,7 @@ impl Band {
                 let pairs = first..self.walk.pairs.len() as u32;
                 self.walk.walk_pairs(lines, w, rows, pairs)?;
             }
-            for &(_, sp) in &self.spans[s0..s1] {
+            for &(_, sp) in &self.spans[spans] {
                 for j in self.walk.in_row(sp.y - y0, sp.x0 as i64, sp.x1 as i64, w) {
                     if step >= self.floor[j as usize] {
                         room(&mut self.entries, 1, &self.budget, &mut self.charged)?;
@@ -540,7 +556,6 @@ impl Band {
                     }
                 }
             }
-            (c0, s0) = (c1, s1);
         }
         let (budget, charged) = (&*self.budget, &mut self.charged);
         let m = self.walk.resolved.len();

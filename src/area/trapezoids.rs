@@ -462,7 +462,10 @@ impl Resolver {
         if self.gaps.is_empty() {
             return;
         }
-        self.set.copy_from_slice(&self.left);
+        match (self.set.as_mut_slice(), self.left.as_slice()) {
+            ([set], [left]) => *set = *left,
+            (set, left) => set.copy_from_slice(left),
+        }
         self.winding.copy_from_slice(&self.level);
         for (g, &area) in self.gaps.iter().enumerate() {
             if area > 0.0 {
@@ -617,7 +620,10 @@ impl SetAreas {
     /// A set not met before.
     fn insert(&mut self, set: &[u64], area: f64) {
         let n = self.areas.len();
-        self.keys.extend_from_slice(set);
+        match set {
+            [key] => self.keys.push(*key),
+            _ => self.keys.extend_from_slice(set),
+        }
         self.areas.push(area);
         self.last = n;
         if n + 1 > LINEAR_SETS {

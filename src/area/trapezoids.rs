@@ -9,7 +9,7 @@
 //! ([`Op`]), in which a partial item covers or not according to its winding.
 //!
 //! The pixel is cut into slabs in y at every end point of a piece and every crossing of two
-//! pieces. Inside a slab `[y₀, y₁]` of height `h` the pieces are straight and do not cross,
+//! pieces (found going down, among neighbours only: [`Resolver::sweep`]). Inside a slab `[y₀, y₁]` of height `h` the pieces are straight and do not cross,
 //! so sorted by x at the slab's middle they bound trapezoids, the one between `x_a` and
 //! `x_b` (at the middle) of area `h · (x_b − x_a)` exactly. Along the left side item `k`
 //! has the winding `W_k + J_k(slab)`, `J_k` the sum of its jumps at or above the slab's top;
@@ -21,14 +21,15 @@
 //! solid paints, up to rounding: the areas to a few ulps, the colours as the compositor's
 //! f32 arithmetic.
 //!
-//! Work: `n²` pair tests for the crossings and `S · n` for the slabs (`S ≤ 2n + k + 2`
+//! Work: counted as `n²` for the crossings and `S · n` for the slabs (`S ≤ 2n + k + 2`
 //! slabs for `n` pieces and `k` crossings). A pixel whose work would pass
 //! [`MAX_PIXEL_WORK`] is refused with an error naming it, so a dense pixel costs a bounded
 //! time; so is a render whose pixels' work together would pass [`MAX_RENDER_WORK`]
 //! ([`RenderWork`]), so a scene of many dense pixels does too.
 
+use super::{greater, lesser};
 use crate::composite::{blend, mask_value, over};
-use crate::geometry::{x_at, FillRule};
+use crate::geometry::FillRule;
 use crate::scene::{BlendMode, MaskKind};
 use crate::{Error, Result};
 use glam::DVec2;
@@ -131,23 +132,93 @@ pub(crate) enum Op {
     Draw([f32; 4], Cover),
 }
 
+/// A non-horizontal piece as the sweep takes it: `x(y) = x0 + (y − y0) · slope` for `y` in
+/// `y0..y1`, clamped to the piece's x range `lo..hi` (within the pixel).
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    y0: f64,
+    y1: f64,
+    x0: f64,
+    slope: f64,
+    lo: f64,
+    hi: f64,
+    item: u32,
+    wind: i32,
+}
+
+impl Edge {
+    #[inline]
+    fn x_at(&self, y: f64) -> f64 {
+        lesser(
+            greater(self.x0 + (y - self.y0) * self.slope, self.lo),
+            self.hi,
+        )
+    }
+}
+
+/// Where edges `a` and `b` cross, if they do: `x_a − x_b` is linear in y over the heights
+/// both span, so a strict change of sign between its ends is one crossing (the same y
+/// whichever of the two is `a`: the differences only change sign).
+#[inline]
+fn crossing(a: &Edge, b: &Edge) -> Option<f64> {
+    let (lo, hi) = (greater(a.y0, b.y0), lesser(a.y1, b.y1));
+    if lo >= hi || a.hi < b.lo || b.hi < a.lo {
+        return None;
+    }
+    let f0 = a.x_at(lo) - b.x_at(lo);
+    let f1 = a.x_at(hi) - b.x_at(hi);
+    let crosses = (f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0);
+    crosses.then(|| lo + (hi - lo) * (f0 / (f0 - f1)))
+}
+
 /// Scratch of the resolve, reused from pixel to pixel.
 #[derive(Debug, Default)]
 pub(crate) struct Resolver {
     /// The render's total work, charged with each pixel's.
     work: Arc<RenderWork>,
-    ys: Vec<f64>,
     /// Jumps `(y, item, Δ)` sorted by y.
     jumps: Vec<(f64, u32, i32)>,
     level: Vec<i32>,
-    shift: Vec<f64>,
     winding: Vec<i32>,
-    order: Vec<u32>,
-    open: Vec<u32>,
+    shift: Vec<f64>,
+    /// The non-horizontal pieces by their top.
+    edges: Vec<Edge>,
+    /// The edges spanning the current slab, by x at its middle (`x`, edge).
     active: Vec<(f64, u32)>,
+    /// The covering set along the pixel's left side in the current slab, and across it.
+    left: Vec<u64>,
     set: Vec<u64>,
+    /// The current run of slabs of one structure: the `(item, winding)` of its edges left
+    /// to right and its gaps' areas (the windings and covering set along its left side are
+    /// `level` and `left`: a run ends before a jump changes them).
+    run: Vec<(u32, i32)>,
+    gaps: Vec<f64>,
     areas: SetAreas,
     stack: Vec<[f32; 4]>,
+}
+
+/// Sort `v` by `less`: by insertion for the few values of one pixel (in place, no call
+/// into the general sort; about one step per value when nearly sorted), else by the
+/// general sort.
+#[inline]
+fn sort_small<T: Copy>(v: &mut [T], less: impl Fn(&T, &T) -> bool) {
+    if v.len() > 32 {
+        v.sort_unstable_by(|a, b| match (less(a, b), less(b, a)) {
+            (true, _) => std::cmp::Ordering::Less,
+            (_, true) => std::cmp::Ordering::Greater,
+            _ => std::cmp::Ordering::Equal,
+        });
+        return;
+    }
+    for i in 1..v.len() {
+        let x = v[i];
+        let mut j = i;
+        while j > 0 && less(&x, &v[j - 1]) {
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        v[j] = x;
+    }
 }
 
 impl Resolver {
@@ -206,151 +277,213 @@ impl Resolver {
         let n = pieces.len() as u64;
         check_work(n * n, pieces.len(), items.len(), at)?;
         self.work.charge(n * n)?;
-        self.cut(pieces);
-        let slabs = self.ys.len().saturating_sub(1) as u64;
-        check_work(slabs * n, pieces.len(), items.len(), at)?;
-        self.work.charge(slabs * n)?;
+        self.edges(pieces);
         self.left_windings(items, jumps);
-        self.sweep(pieces, items);
-        Ok(())
+        let slabs = self.sweep(items, (pieces.len(), at))?;
+        self.work.charge(slabs * n)
     }
 
-    /// The slab boundaries: 0, 1, every end point and every crossing of two pieces; and
-    /// the non-horizontal pieces by their top (`order`), which the sweep takes in turn.
-    /// With the pieces by top, the pieces that can cross piece `a` are those after it
-    /// whose top is above `a`'s bottom: the pair tests stop at the first that is not.
-    fn cut(&mut self, pieces: &[Piece]) {
-        self.ys.clear();
-        self.ys.extend([0.0, 1.0]);
-        self.ys
-            .extend(pieces.iter().flat_map(|a| [a.top.y, a.bottom.y]));
-        self.order.clear();
-        self.order
-            .extend((0..pieces.len() as u32).filter(|&i| pieces[i as usize].wind != 0));
-        self.order.sort_unstable_by(|&a, &b| {
-            pieces[a as usize]
-                .top
-                .y
-                .total_cmp(&pieces[b as usize].top.y)
-        });
-        for (i, &ia) in self.order.iter().enumerate() {
-            let a = &pieces[ia as usize];
-            for &ib in &self.order[i + 1..] {
-                let b = &pieces[ib as usize];
-                if b.top.y >= a.bottom.y {
-                    break;
-                }
-                let (lo, hi) = (b.top.y, a.bottom.y.min(b.bottom.y));
-                let apart = a.top.x.max(a.bottom.x) < b.top.x.min(b.bottom.x)
-                    || b.top.x.max(b.bottom.x) < a.top.x.min(a.bottom.x);
-                if lo >= hi || apart {
-                    continue;
-                }
-                // x_a − x_b is linear in y over [lo, hi]: a sign change is one crossing
-                // (the same y whichever of the two is `a`: the differences only change sign).
-                let f0 = x_at(a.top, a.bottom, lo) - x_at(b.top, b.bottom, lo);
-                let f1 = x_at(a.top, a.bottom, hi) - x_at(b.top, b.bottom, hi);
-                if (f0 < 0.0 && f1 > 0.0) || (f0 > 0.0 && f1 < 0.0) {
-                    self.ys.push(lo + (hi - lo) * (f0 / (f0 - f1)));
-                }
-            }
-        }
-        self.ys.retain(|y| (0.0..=1.0).contains(y));
-        self.ys.sort_unstable_by(f64::total_cmp);
-        self.ys.dedup();
+    /// The non-horizontal pieces as edges by their top, which the sweep takes in turn.
+    fn edges(&mut self, pieces: &[Piece]) {
+        self.edges.clear();
+        self.edges
+            .extend(pieces.iter().filter(|p| p.wind != 0).map(|p| Edge {
+                y0: p.top.y,
+                y1: p.bottom.y,
+                x0: p.top.x,
+                slope: (p.bottom.x - p.top.x) / (p.bottom.y - p.top.y),
+                lo: p.top.x.min(p.bottom.x).max(0.0),
+                hi: p.top.x.max(p.bottom.x).min(1.0),
+                item: p.item,
+                wind: p.wind,
+            }));
+        sort_small(&mut self.edges, |a, b| a.y0 < b.y0);
     }
 
-    /// `W_k` of every item (module docs): `level[k]` is then the winding along the left
-    /// side at the top slab, updated by the jumps as the sweep goes down.
+    /// `W_k` of every item: `level[k]` is then the winding along the left side at the top
+    /// slab, updated by the jumps as the sweep goes down. Item `k`'s mean winding along
+    /// the side is `c_k = Σ_slabs h · (W_k + J_k(slab))` (module docs); a jump `Δ` at `y`
+    /// counts in the slabs below `y`, of total height `1 − y` (every jump is at an end
+    /// point, so a slab boundary), so `W_k = c_k − Σ Δ (1 − y)` over its jumps, rounded
+    /// (the sum is exact up to f64 rounding).
     fn left_windings(&mut self, items: &[Partial], jumps: &[(f64, u32, i32)]) {
         self.jumps.clear();
         self.jumps.extend_from_slice(jumps);
-        self.jumps
-            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        // Σ h · J_k over the slabs.
-        self.level.clear();
-        self.level.resize(items.len(), 0);
+        sort_small(&mut self.jumps, |a, b| {
+            a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+        });
         self.shift.clear();
         self.shift.resize(items.len(), 0.0);
-        let mut next = 0;
-        for s in self.ys.windows(2) {
-            while next < self.jumps.len() && self.jumps[next].0 <= s[0] {
-                let (_, k, d) = self.jumps[next];
-                self.level[k as usize] += d;
-                next += 1;
-            }
-            let h = s[1] - s[0];
-            for (shift, &j) in self.shift.iter_mut().zip(&self.level) {
-                *shift += h * j as f64;
-            }
+        for &(y, k, d) in &self.jumps {
+            self.shift[k as usize] += d as f64 * (1.0 - y.clamp(0.0, 1.0));
         }
-        for (k, item) in items.iter().enumerate() {
-            self.level[k] = (item.carry - self.shift[k]).round() as i32;
-        }
+        self.level.clear();
+        self.level.extend(
+            items
+                .iter()
+                .zip(&self.shift)
+                .map(|(item, shift)| (item.carry - shift).round() as i32),
+        );
     }
 
-    /// Walk every slab left to right, summing the trapezoids' areas per covering set.
-    fn sweep(&mut self, pieces: &[Piece], items: &[Partial]) {
+    /// Cut the pixel into slabs from the top down and walk each left to right, summing the
+    /// trapezoids' areas per covering set; the number of slabs. A slab ends at the first
+    /// of: the pixel's bottom, the next edge's top, the bottom of an edge spanning it, the
+    /// next jump, the first crossing of two edges spanning it. Only neighbours in x need
+    /// testing for that crossing: edges `a` and `c` with `b` between them just below the
+    /// slab's top cannot meet before `b` meets one of them or ends (Shamos and Hoey 1976,
+    /// Bentley and Ottmann 1979). The edges' order at the slab's middle is then their order
+    /// in the whole slab; it is kept from slab to slab, so sorting anew takes about one step
+    /// per edge. The covering set along the left side changes only at jumps. A slab whose
+    /// edges are of the items and windings, left to right, of the slab above (as where one
+    /// piece of a path ends and the next begins), with no jump between, has the covering
+    /// sets of that slab in its gaps: the gaps' areas of such a run of slabs are summed and
+    /// given to the sets once ([`Resolver::end_run`]). `(pieces, at)` for the work limit.
+    fn sweep(&mut self, items: &[Partial], (pieces, at): (usize, (u32, u32))) -> Result<u64> {
         let words = items.len().div_ceil(64).max(1);
         self.areas.clear(words);
-        // The non-horizontal pieces enter the sweep by their top (`order`, from `cut`).
-        self.open.clear();
-        let (mut next, mut entering) = (0, 0);
-        for s in 0..self.ys.len().saturating_sub(1) {
-            let (y0, y1) = (self.ys[s], self.ys[s + 1]);
+        self.active.clear();
+        self.left.clear();
+        self.left.resize(words, 0);
+        self.set.clear();
+        self.set.resize(words, 0);
+        self.winding.clear();
+        self.winding.extend_from_slice(&self.level);
+        self.run.clear();
+        self.gaps.clear();
+        let (mut next, mut entering, mut slabs) = (0, 0, 0u64);
+        let mut y0 = 0.0;
+        while y0 < 1.0 {
+            let mut changed = slabs == 0;
+            if self.jumps.get(next).is_some_and(|j| j.0 <= y0) {
+                // The windings along the left side change: the run ends first.
+                self.end_run(items);
+            }
             while next < self.jumps.len() && self.jumps[next].0 <= y0 {
                 let (_, k, d) = self.jumps[next];
                 self.level[k as usize] += d;
                 next += 1;
+                changed = true;
             }
-            // The pieces spanning the slab (every end point is a slab boundary), by x at
-            // its middle.
-            while entering < self.order.len() && pieces[self.order[entering] as usize].top.y <= y0 {
-                self.open.push(self.order[entering]);
-                entering += 1;
-            }
-            self.open.retain(|&i| pieces[i as usize].bottom.y >= y1);
-            let (h, mid) = (y1 - y0, 0.5 * (y0 + y1));
-            self.active.clear();
-            for &i in &self.open {
-                let p = &pieces[i as usize];
-                self.active
-                    .push((x_at(p.top, p.bottom, mid).clamp(0.0, 1.0), i));
-            }
-            self.active.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-            self.winding.clear();
-            self.winding.extend_from_slice(&self.level);
-            self.set.clear();
-            self.set.resize(words, 0);
-            for (k, item) in items.iter().enumerate() {
-                if item.rule.inside(self.winding[k]) {
-                    self.set[k / 64] |= 1 << (k % 64);
-                }
-            }
-            let mut x = 0.0;
-            for a in 0..=self.active.len() {
-                let (xa, piece) = match self.active.get(a) {
-                    Some(&(xa, i)) => (xa, Some(&pieces[i as usize])),
-                    None => (1.0, None),
-                };
-                // The trapezoid x..xa at the middle, covered by `set`.
-                let area = h * (xa - x);
-                if area > 0.0 {
-                    self.areas.add(&self.set, area);
-                }
-                x = xa;
-                if let Some(p) = piece {
-                    let k = p.item as usize;
-                    self.winding[k] += p.wind;
-                    let bit = 1u64 << (k % 64);
-                    if items[k].rule.inside(self.winding[k]) {
-                        self.set[k / 64] |= bit;
-                    } else {
-                        self.set[k / 64] &= !bit;
+            if changed {
+                self.left.fill(0);
+                for (k, item) in items.iter().enumerate() {
+                    if item.rule.inside(self.level[k]) {
+                        self.left[k / 64] |= 1 << (k % 64);
                     }
                 }
             }
+            // The edges spanning the slab, and where it ends but for crossings.
+            let edges = &self.edges;
+            let mut kept = 0;
+            for a in 0..self.active.len() {
+                let e = self.active[a];
+                if edges[e.1 as usize].y1 > y0 {
+                    self.active[kept] = e;
+                    kept += 1;
+                }
+            }
+            self.active.truncate(kept);
+            while entering < edges.len() && edges[entering].y0 <= y0 {
+                if edges[entering].y1 > y0 {
+                    self.active.push((0.0, entering as u32));
+                }
+                entering += 1;
+            }
+            let mut y1: f64 = 1.0;
+            if let Some(e) = edges.get(entering) {
+                y1 = lesser(y1, e.y0);
+            }
+            if let Some(j) = self.jumps.get(next) {
+                y1 = lesser(y1, j.0);
+            }
+            for &(_, i) in &self.active {
+                y1 = lesser(y1, edges[i as usize].y1);
+            }
+            // By x at the middle, the slab shortened to the first crossing of neighbours
+            // (each shortening moves the middle up; the crossings are fixed values).
+            loop {
+                let mid = 0.5 * (y0 + y1);
+                for a in self.active.iter_mut() {
+                    a.0 = edges[a.1 as usize].x_at(mid);
+                }
+                sort_small(&mut self.active, |a, b| a.0 < b.0);
+                let mut end = y1;
+                for w in self.active.windows(2) {
+                    let (a, b) = (&edges[w[0].1 as usize], &edges[w[1].1 as usize]);
+                    if let Some(y) = crossing(a, b).filter(|&y| y > y0) {
+                        end = lesser(end, y);
+                    }
+                }
+                if end >= y1 {
+                    break;
+                }
+                y1 = end;
+            }
+            slabs += 1;
+            check_work(slabs * pieces as u64, pieces, items.len(), at)?;
+            // The gaps between the edges, left to right: added to the run's when the slab
+            // has its structure, else the run ends and this slab starts the next.
+            let h = y1 - y0;
+            let same = !changed
+                && self.run.len() == self.active.len()
+                && self
+                    .active
+                    .iter()
+                    .zip(&self.run)
+                    .all(|(&(_, i), &r)| (edges[i as usize].item, edges[i as usize].wind) == r);
+            if !same {
+                self.end_run(items);
+                let edges = &self.edges;
+                self.run.clear();
+                self.run.extend(
+                    self.active
+                        .iter()
+                        .map(|&(_, i)| (edges[i as usize].item, edges[i as usize].wind)),
+                );
+                self.gaps.clear();
+                self.gaps.resize(self.active.len() + 1, 0.0);
+            }
+            let mut x = 0.0;
+            for (g, &(xa, _)) in self.active.iter().enumerate() {
+                self.gaps[g] += h * (xa - x);
+                x = xa;
+            }
+            self.gaps[self.active.len()] += h * (1.0 - x);
+            y0 = y1;
         }
+        self.end_run(items);
+        Ok(slabs)
+    }
+
+    /// Add the current run's gaps to their covering sets: left to right, the gap up to each
+    /// edge is covered by `set`; passing the edge adds its winding to its item.
+    fn end_run(&mut self, items: &[Partial]) {
+        if self.gaps.is_empty() {
+            return;
+        }
+        match (self.set.as_mut_slice(), self.left.as_slice()) {
+            ([set], [left]) => *set = *left,
+            (set, left) => set.copy_from_slice(left),
+        }
+        self.winding.copy_from_slice(&self.level);
+        for (g, &area) in self.gaps.iter().enumerate() {
+            if area > 0.0 {
+                self.areas.add(&self.set, area);
+            }
+            let Some(&(k, wind)) = self.run.get(g) else {
+                break;
+            };
+            let k = k as usize;
+            self.winding[k] += wind;
+            let bit = 1u64 << (k % 64);
+            if items[k].rule.inside(self.winding[k]) {
+                self.set[k / 64] |= bit;
+            } else {
+                self.set[k / 64] &= !bit;
+            }
+        }
+        self.gaps.clear();
     }
 
     /// `Σ area × colour` over the covering sets, each set's colour the display list
@@ -426,7 +559,9 @@ impl SetAreas {
         self.words = words;
         self.keys.clear();
         self.areas.clear();
-        self.index.clear();
+        if !self.index.is_empty() {
+            self.index.clear();
+        }
         self.last = 0;
     }
 
@@ -435,9 +570,36 @@ impl SetAreas {
     }
 
     /// Add `area` to the set `set`.
+    #[inline(always)]
     fn add(&mut self, set: &[u64], area: f64) {
-        let n = self.areas.len();
         // The set met last first: neighbouring trapezoids often share it.
+        if self.words == 1 && self.keys.get(self.last) == set.first() {
+            self.areas[self.last] += area;
+            return;
+        }
+        self.add_other(set, area);
+    }
+
+    /// [`SetAreas::add`] but for the set met last.
+    fn add_other(&mut self, set: &[u64], area: f64) {
+        if self.words == 1 && self.areas.len() <= LINEAR_SETS {
+            // One word (at most 64 items): the keys are the sets.
+            let key = set[0];
+            match self.keys.iter().position(|&k| k == key) {
+                Some(i) => {
+                    self.areas[i] += area;
+                    self.last = i;
+                }
+                None => self.insert(set, area),
+            }
+            return;
+        }
+        self.add_words(set, area);
+    }
+
+    /// [`SetAreas::add`] for sets of any number of words.
+    fn add_words(&mut self, set: &[u64], area: f64) {
+        let n = self.areas.len();
         let same = |a: &[u64]| a.iter().zip(set).all(|(x, y)| x == y);
         let found = if self.last < n && same(self.key(self.last)) {
             Some(self.last)
@@ -446,12 +608,22 @@ impl SetAreas {
         } else {
             self.index.get(set).copied()
         };
-        if let Some(i) = found {
-            self.areas[i] += area;
-            self.last = i;
-            return;
+        match found {
+            Some(i) => {
+                self.areas[i] += area;
+                self.last = i;
+            }
+            None => self.insert(set, area),
         }
-        self.keys.extend_from_slice(set);
+    }
+
+    /// A set not met before.
+    fn insert(&mut self, set: &[u64], area: f64) {
+        let n = self.areas.len();
+        match set {
+            [key] => self.keys.push(*key),
+            _ => self.keys.extend_from_slice(set),
+        }
         self.areas.push(area);
         self.last = n;
         if n + 1 > LINEAR_SETS {
@@ -548,6 +720,35 @@ mod tests {
             .collect();
         for i in 0..4 {
             assert!((c[i] - want[i]).abs() < 1e-7, "{c:?} vs {want:?}");
+        }
+    }
+
+    /// Two diagonals and the vertical through their crossing, three items each covering
+    /// right of its piece: the six regions of the square, by closed form ¼ (right and left
+    /// triangles) and ⅛ (each half of the top and bottom ones). All three pieces meet at
+    /// the centre, which only neighbours in x are tested for.
+    #[test]
+    fn a_triple_point_cuts_six_regions() {
+        let pieces = [
+            piece(0.0, 0.0, 1.0, 1.0, 0),
+            piece(1.0, 0.0, 0.0, 1.0, 1),
+            piece(0.5, 0.0, 0.5, 1.0, 2),
+        ];
+        let items = [partial(FillRule::NonZero, 0.0); 3];
+        let mut r = Resolver::default();
+        let regions = [
+            (0b111, 0.25),
+            (0b000, 0.25),
+            (0b101, 0.125),
+            (0b001, 0.125),
+            (0b110, 0.125),
+            (0b010, 0.125),
+        ];
+        for (set, want) in regions {
+            let a = r
+                .area_where(&pieces, &items, &[], |s| s[0] == set, (0, 0))
+                .unwrap();
+            assert!((a - want).abs() < 1e-12, "{set:03b}: {a} vs {want}");
         }
     }
 
